@@ -1,0 +1,1 @@
+"""rotlib: rotations in 3D (being written)."""
