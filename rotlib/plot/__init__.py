@@ -1,0 +1,10 @@
+"""Plots for the course (matplotlib): frames, sequences of rotations, animations.
+
+``import rotlib`` never imports this package, so the core stays free of matplotlib.
+The gimbal-lock explorer and accuracy plots live in ``rotlib.plot.gimbal`` and
+``rotlib.plot.accuracy``; import them by their full names.
+"""
+
+from rotlib.plot.frames import draw_frame, new_axes3d
+
+__all__ = ["draw_frame", "new_axes3d"]
