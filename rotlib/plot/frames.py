@@ -90,7 +90,7 @@ def new_axes3d(ax=None, title="", limits=1.2):
         ax = fig.add_subplot(projection="3d")
     for set_lim in (ax.set_xlim, ax.set_ylim, ax.set_zlim):
         set_lim(-limits, limits)
-    ax.set_box_aspect((1, 1, 1))  # equal aspect: a rotated frame keeps its right angles
+    ax.set_box_aspect((1, 1, 1), zoom=0.88)  # equal aspect: a rotated frame keeps its right angles
     ax.set_xlabel("x₀")
     ax.set_ylabel("y₀")
     ax.set_zlabel("z₀")
@@ -105,3 +105,168 @@ def new_axes3d(ax=None, title="", limits=1.2):
     if title:
         ax.set_title(title, fontsize=10)
     return ax
+
+
+# ---------------------------------------------------------------------------
+# Sequences of basic rotations (the steps of ``rotlib.compose``)
+# ---------------------------------------------------------------------------
+
+def check_steps(steps, degrees=False):
+    """Validate `steps` exactly as :func:`rotlib.compose` does and return them as a list.
+
+    Parameters
+    ----------
+    steps : iterable of (axis, angle, frame)
+        As for :func:`rotlib.compose`.
+    degrees : bool
+        Whether the angles are in degrees.
+
+    Returns
+    -------
+    list of tuple
+        The steps; ``rotlib.compose`` has accepted them (its ValueError otherwise).
+    """
+    import rotlib as rl
+
+    steps = [tuple(step) for step in steps]
+    rl.compose(steps, degrees=degrees)  # the one place where axis/frame names are checked
+    return steps
+
+
+def cumulative_frames(steps, degrees=False):
+    """The frames R_0^0 = I, R_1^0, ..., R_n^0 after each step of a sequence.
+
+    Parameters
+    ----------
+    steps : list of (axis, angle, frame)
+        Validated steps (see :func:`check_steps`).
+    degrees : bool
+        Whether the angles are in degrees.
+
+    Returns
+    -------
+    list of ndarray, shape (3, 3)
+        ``n + 1`` matrices: ``rotlib.compose(steps[:i])`` for i = 0..n.
+    """
+    import rotlib as rl
+
+    return [rl.compose(steps[:i], degrees=degrees) for i in range(len(steps) + 1)]
+
+
+def rotation_axis(step, R_before):
+    """The unit axis, in base coordinates, that `step` rotates about.
+
+    A "current" step turns about an axis of the frame it starts from (a column of
+    `R_before`); a "fixed" step turns about an axis of the fixed frame 0.
+    """
+    axis, _, frame = step
+    j = AXIS_NAMES.index(axis)
+    return np.asarray(R_before)[:, j] if frame == "current" else np.eye(3)[:, j]
+
+
+def format_angle(angle, degrees=False):
+    """``"90°"`` for an angle in radians (or in degrees if `degrees`)."""
+    value = float(angle) if degrees else float(np.degrees(angle))
+    return f"{value:.4g}°"
+
+
+def step_title(i, step, degrees=False):
+    """Panel title of step `i` (1-based): "2. rotate 90° about the fixed z₀".
+
+    A current axis belongs to frame i-1, the frame the step starts from.
+    """
+    axis, angle, frame = step
+    owner = i - 1 if frame == "current" else 0
+    return f"{i}. rotate {format_angle(angle, degrees)} about the {frame} {axis}{subscript(owner)}"
+
+
+def draw_axis_line(ax, k, length=1.1):
+    """Draw the rotation axis `k` as a dashed black line through the origin."""
+    k = np.asarray(k, dtype=float) * length
+    (line,) = ax.plot(*np.stack([-k, k]).T, color="black", linestyle=":", linewidth=1.5)
+    return line
+
+
+def plot_sequence(steps, degrees=False, ncols=3, size=3.0):
+    """One small 3D panel per step of a ``compose`` sequence.
+
+    Each panel shows the frame before the step (faded, dashed), the frame after it
+    (solid) and the axis the step rotates about (dotted black).
+
+    Parameters
+    ----------
+    steps : iterable of (axis, angle, frame)
+        As for :func:`rotlib.compose`; bad names raise its ValueError.
+    degrees : bool
+        Whether the angles are in degrees.
+    ncols : int
+        Panels per row.
+    size : float
+        Width and height of one panel, in inches.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    steps = check_steps(steps, degrees)
+    if not steps:
+        raise ValueError("plot_sequence needs at least one step")
+    frames = cumulative_frames(steps, degrees)
+    ncols = min(ncols, len(steps))
+    nrows = -(-len(steps) // ncols)
+    fig = plt.figure(figsize=(size * ncols, size * nrows))
+    for i, step in enumerate(steps, start=1):
+        ax = new_axes3d(fig.add_subplot(nrows, ncols, i, projection="3d"),
+                        title=step_title(i, step, degrees))
+        draw_frame(ax, frames[i - 1], label=i - 1, alpha=0.35, length=0.8, linestyle="--")
+        draw_frame(ax, frames[i], label=i)
+        draw_axis_line(ax, rotation_axis(step, frames[i - 1]))
+    fig.tight_layout()
+    return fig
+
+
+def product_label(pairs, degrees=False):
+    """Mathtext product such as ``$R_{y,30°} R_{z,90°}$`` for (axis, angle) pairs."""
+    factors = [rf"R_{{{axis},{format_angle(angle, degrees)[:-1]}^\circ}}"
+               for axis, angle in pairs]
+    return "$" + r"\,".join(factors) + "$"
+
+
+def plot_fixed_vs_current(steps, degrees=False, size=3.6):
+    """The same axis/angle list applied about current axes and about fixed axes.
+
+    Left: every step about the current frame (post-multiply,
+    R = R_1 R_2 ... R_n); right: every step about the fixed frame (pre-multiply,
+    R = R_n ... R_2 R_1). Each panel shows frame 0 faded, the intermediate frames
+    thin and the end frame solid, so the different end frames are side by side.
+
+    Parameters
+    ----------
+    steps : iterable of (axis, angle) or (axis, angle, frame)
+        Axis/angle pairs; a third item (a frame name) is ignored.
+    degrees : bool
+        Whether the angles are in degrees.
+    size : float
+        Width and height of one panel, in inches.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    pairs = [tuple(step)[:2] for step in steps]
+    if not pairs:
+        raise ValueError("plot_fixed_vs_current needs at least one (axis, angle) pair")
+    fig = plt.figure(figsize=(2 * size, size + 0.5))
+    for col, frame in enumerate(("current", "fixed")):
+        seq = check_steps([(axis, angle, frame) for axis, angle in pairs], degrees)
+        order = pairs if frame == "current" else pairs[::-1]
+        verb = "post" if frame == "current" else "pre"
+        title = f"about {frame} axes ({verb}-multiply)\nR = {product_label(order, degrees)}"
+        ax = new_axes3d(fig.add_subplot(1, 2, col + 1, projection="3d"), title=title)
+        frames = cumulative_frames(seq, degrees)
+        draw_frame(ax, frames[0], label=0, alpha=0.3, length=0.8, linestyle="--")
+        for R in frames[1:-1]:
+            draw_frame(ax, R, alpha=0.25, length=0.7)
+        draw_frame(ax, frames[-1], label=len(seq))
+    fig.subplots_adjust(left=0.0, right=0.95, bottom=0.02, top=0.86, wspace=0.15)
+    return fig

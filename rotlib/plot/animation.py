@@ -1,0 +1,97 @@
+"""Animation of a sequence of rotations that plays in JupyterLab and in exported HTML.
+
+Show it with ``HTML(anim.to_jshtml())``: the frames are embedded as PNG images with
+JavaScript controls, so no ffmpeg is needed.
+"""
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.animation import FuncAnimation
+
+from rotlib.plot.frames import (check_steps, cumulative_frames, draw_axis_line, draw_frame,
+                                new_axes3d, rotation_axis, step_title)
+
+
+def interpolated_frames(steps, frames_per_step=6, degrees=False):
+    """Frame matrices and titles of a sequence, each step's angle interpolated.
+
+    Parameters
+    ----------
+    steps : list of (axis, angle, frame)
+        Validated steps.
+    frames_per_step : int
+        Animation frames per step (the step's angle at 1/n, 2/n, ..., n/n).
+    degrees : bool
+        Whether the angles are in degrees.
+
+    Returns
+    -------
+    list of (ndarray, ndarray, ndarray, str)
+        For each animation frame: the frame before the step, the moving frame, the
+        rotation axis and the title. The first item shows the start (angle 0).
+    """
+    import rotlib as rl
+
+    before = cumulative_frames(steps, degrees)
+    first = steps[0]
+    items = [(before[0], before[0], rotation_axis(first, before[0]),
+              step_title(1, first, degrees))]
+    for i, step in enumerate(steps, start=1):
+        axis, angle, frame = step
+        k = rotation_axis(step, before[i - 1])
+        title = step_title(i, step, degrees)
+        for t in np.arange(1, frames_per_step + 1) / frames_per_step:
+            moving = rl.compose(steps[:i - 1] + [(axis, t * angle, frame)], degrees=degrees)
+            items.append((before[i - 1], moving, k, title))
+    return items
+
+
+def animate_sequence(steps, frames_per_step=6, degrees=False, interval=120, size=3.6,
+                     dpi=72):
+    """Animate a ``compose`` sequence, each step's angle growing from 0 to its value.
+
+    Parameters
+    ----------
+    steps : iterable of (axis, angle, frame)
+        As for :func:`rotlib.compose`; bad names raise its ValueError.
+    frames_per_step : int
+        Animation frames per step (keep it small: every frame is an embedded PNG).
+    degrees : bool
+        Whether the angles are in degrees.
+    interval : int
+        Milliseconds between frames.
+    size : float
+        Figure width and height in inches.
+    dpi : int
+        Figure resolution (the embedded PNGs' size grows with its square).
+
+    Returns
+    -------
+    matplotlib.animation.FuncAnimation
+        Its figure is already closed, so a notebook shows only
+        ``HTML(anim.to_jshtml())`` and no extra static figure.
+    """
+    steps = check_steps(steps, degrees)
+    if not steps:
+        raise ValueError("animate_sequence needs at least one step")
+    if int(frames_per_step) < 1:
+        raise ValueError(f"frames_per_step must be at least 1, got {frames_per_step}")
+    items = interpolated_frames(steps, int(frames_per_step), degrees)
+    fig = plt.figure(figsize=(size, size), dpi=dpi)
+    ax = new_axes3d(fig.add_subplot(projection="3d"))
+    draw_frame(ax, np.eye(3), label=0, alpha=0.25, linestyle="--")
+    drawn = []
+
+    def update(n):
+        for artist in drawn:
+            artist.remove()
+        before, moving, k, title = items[n]
+        drawn[:] = draw_frame(ax, before, alpha=0.35, length=0.8, linestyle="--")
+        drawn.extend(draw_frame(ax, moving, label="'"))
+        drawn.append(draw_axis_line(ax, k))
+        ax.set_title(title, fontsize=9)
+        return drawn
+
+    anim = FuncAnimation(fig, update, frames=len(items), interval=interval, blit=False)
+    plt.close(fig)
+    return anim
