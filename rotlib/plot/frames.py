@@ -128,9 +128,9 @@ def check_steps(steps, degrees=False):
     """
     import rotlib as rl
 
-    steps = [tuple(step) for step in steps]
+    steps = steps if isinstance(steps, (str, bytes)) else list(steps)
     rl.compose(steps, degrees=degrees)  # the one place where axis/frame names are checked
-    return steps
+    return [tuple(step) for step in steps]
 
 
 def cumulative_frames(steps, degrees=False):
