@@ -1,1 +1,36 @@
-"""rotlib: rotations in 3D (being written)."""
+"""rotlib: rotations in 3D after Spong, Hutchinson and Vidyasagar, *Robot Modeling and Control*, ch. 2.
+
+Conventions, written down once:
+
+- Active rotations, as in the text: ``rotz(t) @ v`` rotates the vector ``v`` by ``t`` about z.
+- Angles in radians unless ``degrees=True``; returned angles in [-π, π] unless stated.
+- Shapes broadcast: angles of shape S give matrices of shape S+(3, 3); matrices of shape
+  S+(3, 3) give angle triples of shape S+(3,). A scalar gives a single 3×3 float64 array.
+- The text's ``Atan2(x, y)`` (cosine-like argument first) is ``numpy.arctan2(y, x)``.
+- ZYZ: R = R_{z,φ} R_{y,θ} R_{z,ψ}. RPY (the text's naming): R = R_{z,φ} R_{y,θ} R_{x,ψ},
+  roll φ about z, pitch θ about y, yaw ψ about x.
+- Every function that takes a rotation matrix checks it and raises
+  :class:`NotARotationError` (a ``ValueError``) naming what is wrong and by how much.
+
+The core imports only numpy; ``rotlib.symbolic`` (sympy) and ``rotlib.plot`` (matplotlib) are
+imported by their full names.
+"""
+from .so3 import NotARotationError, is_rotation, nearest_rotation
+from .basic import rotx, roty, rotz
+from .composition import compose
+from .euler import zyz_to_matrix, matrix_to_zyz
+from .rpy import rpy_to_matrix, matrix_to_rpy
+from .axis_angle import axis_angle_to_matrix, matrix_to_axis_angle
+from .singularity import (SINGULAR_TOL, near_gimbal_lock, rpy_singular_margin,
+                          singular_margin, zyz_singular_margin)
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "NotARotationError", "is_rotation", "nearest_rotation",
+    "rotx", "roty", "rotz", "compose",
+    "zyz_to_matrix", "matrix_to_zyz", "rpy_to_matrix", "matrix_to_rpy",
+    "axis_angle_to_matrix", "matrix_to_axis_angle",
+    "SINGULAR_TOL", "near_gimbal_lock", "singular_margin",
+    "zyz_singular_margin", "rpy_singular_margin",
+]

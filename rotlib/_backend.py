@@ -1,0 +1,89 @@
+"""One formula, two evaluators: Python floats for a single rotation, numpy arrays for a batch.
+
+Each conversion in rotlib is written once, as a function of scalar-like entries and a namespace
+``m`` that supplies ``atan2, hypot, sqrt, cos, sin, where, abs``. For one rotation ``m`` is
+:data:`SCALAR` (the ``math`` module: about a microsecond per call, no array overhead); for a
+batch it is :data:`VECTOR` (numpy ufuncs over the whole batch at once, no Python loop).
+"""
+import math
+from types import SimpleNamespace
+
+import numpy as np
+
+SCALAR = SimpleNamespace(
+    atan2=math.atan2, hypot=math.hypot, sqrt=math.sqrt, cos=math.cos, sin=math.sin,
+    abs=abs, where=lambda cond, a, b: a if cond else b,
+)
+VECTOR = SimpleNamespace(
+    atan2=np.arctan2, hypot=np.hypot, sqrt=np.sqrt, cos=np.cos, sin=np.sin,
+    abs=np.abs, where=np.where,
+)
+
+
+def is_scalar(x):
+    """True for a plain Python/numpy real scalar (the fast single-rotation path)."""
+    return isinstance(x, (float, int)) and not isinstance(x, bool)
+
+
+def angles(*values, degrees=False):
+    """Validate angles; return ``(namespace, shape, values)``.
+
+    ``shape`` is ``None`` when every value is a scalar, else the broadcast shape, and the
+    values are then float64 arrays of that shape.
+
+    Raises
+    ------
+    ValueError
+        If an angle is not a finite real number, naming the first offender.
+    """
+    if all(map(is_scalar, values)):
+        if not math.isfinite(sum(values)):
+            bad = next(v for v in values if not math.isfinite(v))
+            raise ValueError(f"angle must be finite, got {bad}")
+        if degrees:
+            return SCALAR, None, [math.radians(v) for v in values]
+        return SCALAR, None, values
+    try:
+        arrays = [np.asarray(v, dtype=float) for v in values]
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"angles must be real numbers or arrays of them ({exc})") from None
+    try:
+        arrays = np.broadcast_arrays(*arrays)
+    except ValueError:
+        shapes = ", ".join(str(a.shape) for a in arrays)
+        raise ValueError(f"angle shapes do not broadcast together: {shapes}") from None
+    for a in arrays:
+        bad = ~np.isfinite(a)
+        if bad.any():
+            raise ValueError(f"angles must be finite, got {a[bad].flat[0]} "
+                             f"({int(bad.sum())} non-finite of {a.size})")
+    if degrees:
+        arrays = [np.deg2rad(a) for a in arrays]
+    return VECTOR, arrays[0].shape, arrays
+
+
+def build_matrix(entries, shape):
+    """Assemble nine row-major entries (scalars, or arrays of ``shape``) into ``shape + (3, 3)``."""
+    if shape is None:
+        return np.array(entries, dtype=float).reshape(3, 3)
+    out = np.empty(shape + (9,))
+    for i, e in enumerate(entries):
+        out[..., i] = e
+    return out.reshape(shape + (3, 3))
+
+
+def stack_last(values, shape):
+    """Stack scalars (``shape is None``) or arrays along a new last axis as float64."""
+    if shape is None:
+        return np.array(values, dtype=float)
+    return np.stack(np.broadcast_arrays(*values), axis=-1)
+
+
+def to_output_angles(values, shape, degrees):
+    """Angles out: normalise -0.0 to 0.0 and convert to degrees on request."""
+    if shape is None:
+        if degrees:
+            values = [math.degrees(v) for v in values]
+        return np.array([v + 0.0 for v in values])
+    out = stack_last(values, shape) + 0.0
+    return np.rad2deg(out) if degrees else out

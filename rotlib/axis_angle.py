@@ -1,0 +1,164 @@
+"""Axis-angle: R_{k,θ}, the rotation by θ about the unit axis k.
+
+Forward (the text's matrix, i.e. Rodrigues' formula R = I + s_θ K + v_θ K², K = [k]_x) with
+v_θ = 1 - c_θ computed as 2 sin²(θ/2), which keeps its digits for small θ.
+
+Inverse, accurate everywhere: the text's θ = acos((tr R - 1)/2) loses half its digits near
+θ = 0 and π, and k = (r32 - r23, r13 - r31, r21 - r12) / (2 s_θ) divides 0 by 0 at θ = π.
+Instead we take the unit quaternion (w, x, y, z) = (c_{θ/2}, s_{θ/2} k) from the row of the
+symmetric 4x4 matrix 4 q q^T (built from sums and differences of r_ij) with the largest
+diagonal (Shepperd's method), then θ = 2 atan2(|(x, y, z)|, |w|).
+"""
+import math
+
+import numpy as np
+
+from ._backend import SCALAR, VECTOR, angles, build_matrix, is_scalar
+from .so3 import DEFAULT_TOL, as_rotation
+
+_DEFAULT_AXIS = (0.0, 0.0, 1.0)   # θ = 0: the axis is undefined; this is the convention
+
+
+def _unit_axis(k):
+    """Normalise a non-zero 3-vector or a stack of them; return ``(kx, ky, kz), shape``.
+
+    ``shape`` is None for a single axis (Python floats), else the leading shape.
+    Raises ValueError for zero, non-finite or wrongly shaped axes.
+    """
+    try:
+        k = np.asarray(k, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"axis must be a real 3-vector ({exc})") from None
+    if k.ndim == 0 or k.shape[-1] != 3:
+        raise ValueError(f"axis must have shape (3,) or (..., 3), got {k.shape}")
+    if k.shape == (3,):
+        m, (x, y, z), shape = SCALAR, k.tolist(), None
+        scale = max(abs(x), abs(y), abs(z))
+        finite, nonzero = math.isfinite(x + y + z), scale > 0
+    else:
+        m, (x, y, z), shape = VECTOR, np.moveaxis(k, -1, 0), k.shape[:-1]
+        scale = np.abs(k).max(axis=-1)
+        finite, nonzero = np.isfinite(k).all(), (scale > 0).all()
+    if not finite:
+        raise ValueError("axis contains non-finite values")
+    if not nonzero:
+        raise ValueError("axis must be non-zero: a zero vector defines no rotation axis")
+    x, y, z = x / scale, y / scale, z / scale          # scaled first: no underflow for tiny k
+    n = m.sqrt(x * x + y * y + z * z)
+    return (x / n, y / n, z / n), shape
+
+
+def _rodrigues(kx, ky, kz, t, m):
+    c, s = m.cos(t), m.sin(t)
+    v = 2.0 * m.sin(0.5 * t) ** 2                      # vers θ = 1 - c_θ
+    return (kx * kx * v + c, kx * ky * v - kz * s, kx * kz * v + ky * s,
+            kx * ky * v + kz * s, ky * ky * v + c, ky * kz * v - kx * s,
+            kx * kz * v - ky * s, ky * kz * v + kx * s, kz * kz * v + c)
+
+
+def axis_angle_to_matrix(k, theta, degrees=False):
+    """R_{k,θ}: rotation by ``theta`` about the axis ``k``.
+
+    Parameters
+    ----------
+    k : array_like, shape S+(3,)
+        Any non-zero axis; it is normalised.
+    theta : float or array_like
+        Angle; broadcasts with ``k``'s leading shape.
+    degrees : bool
+        ``theta`` is in degrees.
+
+    Returns
+    -------
+    ndarray, shape S+(3, 3)
+
+    Raises
+    ------
+    ValueError
+        For a zero, non-finite or wrongly shaped axis, or a non-finite angle.
+
+    Examples
+    --------
+    >>> import numpy as np, rotlib as rl
+    >>> np.allclose(rl.axis_angle_to_matrix([0, 0, 2], 0.4), rl.rotz(0.4))
+    True
+    >>> np.allclose(rl.axis_angle_to_matrix([1, 1, 0], 0.4),
+    ...             rl.axis_angle_to_matrix([-1, -1, 0], -0.4))   # R_{k,θ} = R_{-k,-θ}
+    True
+    """
+    (kx, ky, kz), shape = _unit_axis(k)
+    if shape is None and is_scalar(theta):
+        m, shape, (t,) = angles(theta, degrees=degrees)
+    else:
+        m, shape, (t, kx, ky, kz) = angles(theta, kx, ky, kz, degrees=degrees)
+    return build_matrix(_rodrigues(kx, ky, kz, t, m), shape)
+
+
+def _quaternion_rows(r):
+    """The symmetric matrix 4 q q^T of the quaternion q = (w, x, y, z) of R, as 4 rows."""
+    r11, r12, r13, r21, r22, r23, r31, r32, r33 = r
+    a, b, c = r32 - r23, r13 - r31, r21 - r12          # 4 w (x, y, z)
+    d, e, f = r12 + r21, r13 + r31, r23 + r32          # 4 (xy, xz, yz)
+    return ((1.0 + r11 + r22 + r33, a, b, c),
+            (a, 1.0 + r11 - r22 - r33, d, e),
+            (b, d, 1.0 - r11 + r22 - r33, f),
+            (c, e, f, 1.0 - r11 - r22 + r33))
+
+
+def _axis_angle_from_quaternion(w, x, y, z, m):
+    n = m.sqrt(x * x + y * y + z * z)                  # |s_{θ/2}|, up to the row's scale
+    theta = 2.0 * m.atan2(n, m.abs(w))
+    sign = m.where(w < 0, -1.0, 1.0)
+    zero = n == 0
+    safe = m.where(zero, 1.0, n)
+    k = (m.where(zero, _DEFAULT_AXIS[0], sign * x / safe),
+         m.where(zero, _DEFAULT_AXIS[1], sign * y / safe),
+         m.where(zero, _DEFAULT_AXIS[2], sign * z / safe))
+    return k, theta
+
+
+def matrix_to_axis_angle(R, degrees=False, tol=DEFAULT_TOL):
+    """Axis and angle (k, θ) with R = R_{k,θ}.
+
+    Parameters
+    ----------
+    R : array_like, shape S+(3, 3)
+        Rotation matrix or matrices; checked (see :func:`rotlib.is_rotation`).
+    degrees : bool
+        Return θ in degrees.
+    tol : float
+        Orthonormality tolerance of the input check.
+
+    Returns
+    -------
+    k : ndarray, shape S+(3,)
+        Unit axis; (0, 0, 1) where θ = 0.
+    theta : float or ndarray, shape S
+        In [0, π]. At θ = π both k and -k are valid; one is returned.
+
+    Raises
+    ------
+    NotARotationError
+        If R is not a rotation matrix (the message says why).
+
+    Examples
+    --------
+    >>> import numpy as np, rotlib as rl
+    >>> k, theta = rl.matrix_to_axis_angle(rl.rotx(-0.5))
+    >>> k, round(float(theta), 12)                 # -0.5 about x is 0.5 about -x
+    (array([-1.,  0.,  0.]), 0.5)
+    >>> rl.matrix_to_axis_angle(np.eye(3))
+    (array([0., 0., 1.]), np.float64(0.0))
+    """
+    r, shape = as_rotation(R, tol)
+    rows = _quaternion_rows(r)
+    if shape is None:
+        q = rows[max(range(4), key=lambda i: rows[i][i])]
+        (kx, ky, kz), theta = _axis_angle_from_quaternion(*q, SCALAR)
+        theta = math.degrees(theta) if degrees else theta
+        return np.array((kx, ky, kz), dtype=float), np.float64(theta)
+    K = np.stack([np.stack(np.broadcast_arrays(*row), axis=-1) for row in rows], axis=-2)
+    best = np.argmax(np.diagonal(K, axis1=-2, axis2=-1), axis=-1)
+    q = np.take_along_axis(K, best[..., None, None], axis=-2)[..., 0, :]
+    k, theta = _axis_angle_from_quaternion(q[..., 0], q[..., 1], q[..., 2], q[..., 3], VECTOR)
+    return np.stack(k, axis=-1), (np.rad2deg(theta) if degrees else theta)

@@ -1,0 +1,74 @@
+"""The basic rotations R_{x,θ}, R_{y,θ}, R_{z,θ} (active: they rotate vectors, as in the text).
+
+SymPy's ``rot_axis1/2/3`` are the transposes of these; ``rot_ccw_axis1/2/3`` equal them.
+"""
+from ._backend import angles, build_matrix
+
+
+def _basic(axis_entries, theta, degrees):
+    m, shape, (t,) = angles(theta, degrees=degrees)
+    return build_matrix(axis_entries(m.cos(t), m.sin(t)), shape)
+
+
+def _x(c, s):
+    return (1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
+
+
+def _y(c, s):
+    return (c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
+
+
+def _z(c, s):
+    return (c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+
+
+def rotx(theta, degrees=False):
+    """R_{x,θ}: rotation by ``theta`` about the x-axis.
+
+    Parameters
+    ----------
+    theta : float or array_like, shape S
+    degrees : bool
+        ``theta`` is in degrees.
+
+    Returns
+    -------
+    ndarray, shape S+(3, 3)
+
+    Examples
+    --------
+    >>> import numpy as np, rotlib as rl
+    >>> np.round(rl.rotx(90, degrees=True) @ [0, 1, 0], 12)   # y0 goes to z0
+    array([0., 0., 1.])
+    >>> rl.rotx([0.1, 0.2, 0.3]).shape
+    (3, 3, 3)
+    """
+    return _basic(_x, theta, degrees)
+
+
+def roty(theta, degrees=False):
+    """R_{y,θ}: rotation by ``theta`` about the y-axis (see :func:`rotx`).
+
+    Examples
+    --------
+    >>> import numpy as np, rotlib as rl
+    >>> np.round(rl.roty(90, degrees=True) @ [0, 0, 1], 12)   # z0 goes to x0
+    array([1., 0., 0.])
+    """
+    return _basic(_y, theta, degrees)
+
+
+def rotz(theta, degrees=False):
+    """R_{z,θ}: rotation by ``theta`` about the z-axis (see :func:`rotx`).
+
+    Examples
+    --------
+    >>> import numpy as np, rotlib as rl
+    >>> np.round(rl.rotz(90, degrees=True) @ [1, 0, 0], 12)   # x0 goes to y0
+    array([0., 1., 0.])
+    """
+    return _basic(_z, theta, degrees)
+
+
+#: axis name -> function, the one place axis names are defined
+BASIC = {"x": rotx, "y": roty, "z": rotz}

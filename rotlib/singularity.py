@@ -1,0 +1,65 @@
+"""Where Euler and roll-pitch-yaw angles are singular (gimbal lock), per sample.
+
+ZYZ: the third column of R_ZYZ is (c_φ s_θ, s_φ s_θ, c_θ), so hypot(r13, r23) = |s_θ|;
+at s_θ = 0 the first and last rotations share an axis and only φ ± ψ is determined.
+RPY: the first column of R_{z,φ} R_{y,θ} R_{x,ψ} is (c_φ c_θ, s_φ c_θ, -s_θ), so
+hypot(r11, r21) = |c_θ|; at c_θ = 0 only φ ∓ ψ is determined.
+"""
+from .so3 import DEFAULT_TOL, as_rotation
+from ._backend import SCALAR, VECTOR
+
+#: "Singular" means zero to rounding: at or below this margin the text's convention phi = 0
+#: applies; above it the general formulas do (and stay accurate).
+SINGULAR_TOL = 1e-15
+
+_MARGIN_ENTRIES = {"zyz": (2, 5), "rpy": (0, 3)}   # (r13, r23) and (r11, r21), row-major
+
+
+def singular_margin(R, convention="zyz", tol=DEFAULT_TOL):
+    """Distance to gimbal lock: |sin θ| for ZYZ, |cos θ| for RPY (batched).
+
+    Parameters
+    ----------
+    R : array_like, shape S+(3, 3)
+        Rotation matrix or matrices (validated).
+    convention : {"zyz", "rpy"}
+    tol : float
+        Orthonormality tolerance of the input check.
+
+    Returns
+    -------
+    float or ndarray, shape S
+    """
+    try:
+        i, j = _MARGIN_ENTRIES[convention]
+    except KeyError:
+        raise ValueError(f"convention must be 'zyz' or 'rpy', got {convention!r}") from None
+    r, shape = as_rotation(R, tol)
+    return (SCALAR if shape is None else VECTOR).hypot(r[i], r[j])
+
+
+def zyz_singular_margin(R, tol=DEFAULT_TOL):
+    """|sin θ| of the ZYZ angles of ``R``: hypot(r13, r23). See :func:`singular_margin`."""
+    return singular_margin(R, "zyz", tol)
+
+
+def rpy_singular_margin(R, tol=DEFAULT_TOL):
+    """|cos θ| of the RPY angles of ``R``: hypot(r11, r21). See :func:`singular_margin`."""
+    return singular_margin(R, "rpy", tol)
+
+
+def near_gimbal_lock(R, convention="zyz", tol=1e-6):
+    """Per sample: is ``R`` within ``tol`` of an Euler (ZYZ) or RPY singularity?
+
+    A looser indicator than the library's own singular test (:data:`SINGULAR_TOL`), for lessons
+    and feedback: near it, small changes of R move φ and ψ a lot.
+
+    Examples
+    --------
+    >>> import rotlib as rl
+    >>> bool(rl.near_gimbal_lock(rl.zyz_to_matrix(0.3, 1e-9, 0.2)))
+    True
+    >>> bool(rl.near_gimbal_lock(rl.rpy_to_matrix(0.3, 0.2, 0.1), "rpy"))
+    False
+    """
+    return singular_margin(R, convention) <= tol

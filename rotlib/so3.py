@@ -1,0 +1,191 @@
+"""SO(3) membership: checking that a matrix is a rotation, and projecting onto SO(3).
+
+A rotation matrix has orthonormal columns (the text's constraints
+:math:`\\sum_i r_{ij}^2 = 1` and :math:`r_{1i}r_{1j} + r_{2i}r_{2j} + r_{3i}r_{3j} = 0`,
+i.e. :math:`R^T R = I`) and determinant +1 (a reflection has -1).
+"""
+import math
+
+import numpy as np
+
+#: Default tolerance on ``max |R^T R - I|``: loose enough for matrices a notebook computes
+#: (products carry ~1e-16 noise per entry), tight enough to reject rounded hand-typed ones.
+DEFAULT_TOL = 1e-9
+
+
+class NotARotationError(ValueError):
+    """A matrix that should be a rotation is not: wrong shape, non-finite, not orthonormal,
+    or a reflection. The message names the failing property and its size."""
+
+
+def _as_float_array(R):
+    try:
+        return np.asarray(R, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise NotARotationError(f"not a rotation matrix: not a numeric array ({exc})") from None
+
+
+def _gram_error_scalar(r):
+    """max |R^T R - I| and det R for nine row-major floats (unrolled: the one-matrix path)."""
+    r11, r12, r13, r21, r22, r23, r31, r32, r33 = r
+    err = max(abs(r11 * r11 + r21 * r21 + r31 * r31 - 1.0),
+              abs(r12 * r12 + r22 * r22 + r32 * r32 - 1.0),
+              abs(r13 * r13 + r23 * r23 + r33 * r33 - 1.0),
+              abs(r11 * r12 + r21 * r22 + r31 * r32),
+              abs(r11 * r13 + r21 * r23 + r31 * r33),
+              abs(r12 * r13 + r22 * r23 + r32 * r33))
+    det = (r11 * (r22 * r33 - r23 * r32) - r12 * (r21 * r33 - r23 * r31)
+           + r13 * (r21 * r32 - r22 * r31))
+    return err, det
+
+
+def _gram_error(R):
+    """Per-sample max |R^T R - I| and det R for an array of shape S+(3,3)."""
+    G = np.einsum("...ki,...kj->...ij", R, R)
+    G[..., [0, 1, 2], [0, 1, 2]] -= 1.0
+    err = np.abs(G).reshape(G.shape[:-2] + (9,)).max(axis=-1)
+    c = R[..., 0, :]
+    det = np.einsum("...i,...i->...", c, np.cross(R[..., 1, :], R[..., 2, :]))
+    return err, det
+
+
+def _where(shape, index):
+    return "" if shape == () else f" at index {tuple(int(i) for i in index)}"
+
+
+def as_rotation(R, tol=DEFAULT_TOL):
+    """Validate a rotation matrix (or a stack of them) and return its entries.
+
+    Parameters
+    ----------
+    R : array_like, shape S+(3, 3)
+        Candidate rotation matrix or matrices.
+    tol : float
+        Largest accepted ``max |R^T R - I|``.
+
+    Returns
+    -------
+    entries : tuple of 9
+        ``r11, r12, ..., r33``: Python floats for a single matrix, arrays of shape ``S``
+        for a stack.
+    shape : tuple or None
+        ``None`` for a single matrix, else the leading shape ``S``.
+
+    Raises
+    ------
+    NotARotationError
+        Naming the failing property and its size.
+    """
+    R = _as_float_array(R)
+    if R.shape == (3, 3):
+        r = R.ravel().tolist()
+        err, det = _gram_error_scalar(r)
+        if not math.isfinite(err + det):   # NaN/inf in any entry reaches err or det
+            raise NotARotationError("not a rotation matrix: contains non-finite values "
+                                    f"({sum(not math.isfinite(x) for x in r)} of 9 entries)")
+        _raise_if_bad(err, det, tol, "")
+        return r, None
+    if R.ndim < 2 or R.shape[-2:] != (3, 3):
+        raise NotARotationError(
+            f"not a rotation matrix: expected shape (3, 3) or (..., 3, 3), got {R.shape}")
+    S = R.shape[:-2]
+    finite = np.isfinite(R).all(axis=(-2, -1))
+    if not finite.all():
+        idx = np.unravel_index(np.argmin(finite), S)
+        raise NotARotationError("not a rotation matrix: contains non-finite values"
+                                f"{_where(S, idx)} ({int((~finite).sum())} of "
+                                f"{finite.size} matrices)")
+    if R.size:
+        err, det = _gram_error(R)
+        bad = (err > tol) | (det <= 0)
+        if bad.any():
+            # report the worst offender of the first failing kind
+            k = np.argmax(np.where(err > tol, err, -np.inf)) if (err > tol).any() \
+                else np.argmin(det)
+            idx = np.unravel_index(k, S)
+            _raise_if_bad(float(err[idx]), float(det[idx]), tol, _where(S, idx))
+    return tuple(R[..., i, j] for i in range(3) for j in range(3)), S
+
+
+def _raise_if_bad(err, det, tol, where):
+    if not err <= tol:
+        raise NotARotationError(f"not a rotation matrix{where}: columns not orthonormal "
+                                f"(max |R^T R - I| = {err:.2g}); tolerance is {tol:.2g}")
+    if not det > 0:
+        raise NotARotationError(f"not a rotation matrix{where}: determinant is {det:.6g} "
+                                "(a reflection), expected +1")
+
+
+def is_rotation(R, tol=DEFAULT_TOL):
+    """Whether ``R`` is a rotation matrix: ``R^T R = I`` and ``det R = +1`` within ``tol``.
+
+    Never raises: NaN, infinite or non-numeric input and wrong shapes answer False.
+
+    Parameters
+    ----------
+    R : array_like, shape S+(3, 3)
+    tol : float
+        Largest accepted ``max |R^T R - I|``.
+
+    Returns
+    -------
+    bool or ndarray of bool, shape S
+
+    Examples
+    --------
+    >>> import rotlib as rl
+    >>> bool(rl.is_rotation(rl.rotz(0.3)))
+    True
+    >>> bool(rl.is_rotation([[1, 0, 0], [0, 1, 0], [0, 0, -1]]))  # a reflection
+    False
+    >>> rl.is_rotation([rl.rotx(1.0), 2 * rl.rotx(1.0)]).tolist()
+    [True, False]
+    """
+    try:
+        R = np.asarray(R, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    if R.ndim < 2 or R.shape[-2:] != (3, 3):
+        return False
+    with np.errstate(invalid="ignore", over="ignore"):
+        err, det = _gram_error(R)
+        ok = (err <= tol) & (det > 0)
+    return bool(ok) if ok.ndim == 0 else ok
+
+
+def nearest_rotation(M):
+    """The rotation closest to ``M`` in the Frobenius norm (batched).
+
+    With the SVD ``M = U S V^T``, the answer is ``U diag(1, 1, d) V^T`` with
+    ``d = sign det(U V^T)``, so a reflection is never returned.
+
+    Parameters
+    ----------
+    M : array_like, shape S+(3, 3)
+        Any finite real matrices (noisy rotations, rounded hand-typed ones, ...).
+
+    Returns
+    -------
+    ndarray, shape S+(3, 3)
+
+    Raises
+    ------
+    ValueError
+        For a wrong shape or non-finite entries.
+
+    Examples
+    --------
+    >>> import numpy as np, rotlib as rl
+    >>> M = np.round(rl.rotz(0.5), 2)            # rounded to two decimals
+    >>> bool(rl.is_rotation(M)), bool(rl.is_rotation(rl.nearest_rotation(M)))
+    (False, True)
+    """
+    M = np.asarray(M, dtype=float)
+    if M.ndim < 2 or M.shape[-2:] != (3, 3):
+        raise ValueError(f"expected shape (3, 3) or (..., 3, 3), got {M.shape}")
+    if not np.isfinite(M).all():
+        raise ValueError("matrix contains non-finite values")
+    U, _, Vt = np.linalg.svd(M)
+    d = np.where(np.linalg.det(U @ Vt) < 0, -1.0, 1.0)
+    U[..., :, 2] *= d[..., None]
+    return U @ Vt

@@ -1,0 +1,156 @@
+"""Symbolic twins of rotlib's forward maps, returning ``sympy.Matrix`` (needs sympy).
+
+Same names and arguments as the numeric functions, so a lesson can derive a formula with
+SymPy and check it against the numbers. Angles may be numbers, SymPy expressions or strings
+(``"theta"`` becomes the symbol θ). ``sympy.rot_axis1/2/3`` are the *transposes* of the
+text's R_x, R_y, R_z; these functions follow the text.
+
+Examples
+--------
+>>> import sympy as sp
+>>> from rotlib import symbolic as rs
+>>> phi, theta, psi = sp.symbols("phi theta psi")
+>>> rs.zyz_to_matrix(phi, theta, psi)[2, 2]
+cos(theta)
+>>> print(rs.product_formula([("x", "theta", "current"), ("z", "phi", "current"),
+...                           ("z", "alpha", "fixed"), ("y", "beta", "current"),
+...                           ("x", "delta", "fixed")]))
+R_{x,δ} R_{z,α} R_{x,θ} R_{z,φ} R_{y,β}
+"""
+import sympy as sp
+
+from .composition import product_order
+
+
+def _sym(value):
+    """Numbers and expressions as they are; a name such as "beta" becomes a Symbol (plain
+    sympify would turn it into the beta function)."""
+    if isinstance(value, str) and value.isidentifier():
+        return sp.Symbol(value)
+    return sp.sympify(value)
+
+
+def _angle(theta, degrees):
+    theta = _sym(theta)
+    return theta * sp.pi / 180 if degrees else theta
+
+
+def rotx(theta, degrees=False):
+    """R_{x,θ} as a sympy Matrix."""
+    t = _angle(theta, degrees)
+    c, s = sp.cos(t), sp.sin(t)
+    return sp.Matrix([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def roty(theta, degrees=False):
+    """R_{y,θ} as a sympy Matrix."""
+    t = _angle(theta, degrees)
+    c, s = sp.cos(t), sp.sin(t)
+    return sp.Matrix([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+
+def rotz(theta, degrees=False):
+    """R_{z,θ} as a sympy Matrix."""
+    t = _angle(theta, degrees)
+    c, s = sp.cos(t), sp.sin(t)
+    return sp.Matrix([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+BASIC = {"x": rotx, "y": roty, "z": rotz}
+
+
+def compose(steps, degrees=False):
+    """Symbolic :func:`rotlib.compose`: current-frame steps post-multiply, fixed pre-multiply."""
+    R = sp.eye(3)
+    for axis, angle in product_order(steps):
+        R = R * BASIC[axis](angle, degrees)
+    return R
+
+
+def zyz_to_matrix(phi, theta, psi, degrees=False):
+    """R_ZYZ = R_{z,φ} R_{y,θ} R_{z,ψ} as a sympy Matrix (unsimplified product)."""
+    return rotz(phi, degrees) * roty(theta, degrees) * rotz(psi, degrees)
+
+
+def rpy_to_matrix(phi, theta, psi, degrees=False):
+    """R = R_{z,φ} R_{y,θ} R_{x,ψ} (roll φ, pitch θ, yaw ψ in the text's naming)."""
+    return rotz(phi, degrees) * roty(theta, degrees) * rotx(psi, degrees)
+
+
+def axis_angle_to_matrix(k, theta, degrees=False, normalize=True):
+    """R_{k,θ} in the text's form, entries k_i k_j v_θ + c_θ δ_ij ∓ k_l s_θ, v_θ = 1 - c_θ.
+
+    Parameters
+    ----------
+    k : sequence of 3
+        Axis: numbers or SymPy expressions.
+    theta : number, str or sympy expression
+    degrees : bool
+    normalize : bool
+        Divide k by its length (as the numeric function does). Pass False when k is made
+        of symbols that stand for a unit vector, to get the text's matrix exactly.
+
+    Raises
+    ------
+    ValueError
+        If k is the zero vector.
+    """
+    k = sp.Matrix([_sym(x) for x in k])
+    if k.shape != (3, 1):
+        raise ValueError(f"axis must have 3 components, got {k.shape[0]}")
+    if all(x.is_zero for x in k):
+        raise ValueError("axis must be non-zero: a zero vector defines no rotation axis")
+    if normalize:
+        k = k / sp.sqrt(k.dot(k))
+    kx, ky, kz = k
+    t = _angle(theta, degrees)
+    c, s = sp.cos(t), sp.sin(t)
+    v = 1 - c
+    return sp.Matrix([
+        [kx**2 * v + c, kx * ky * v - kz * s, kx * kz * v + ky * s],
+        [kx * ky * v + kz * s, ky**2 * v + c, ky * kz * v - kx * s],
+        [kx * kz * v - ky * s, ky * kz * v + kx * s, kz**2 * v + c],
+    ])
+
+
+class ProductFormula:
+    """A step sequence written as the product of basic rotations it amounts to.
+
+    ``str()`` gives ``R_{x,δ} R_{z,α} ...``, ``_repr_latex_`` the LaTeX for notebooks,
+    ``factors`` the ``(axis, angle)`` list in multiplication order, ``matrix`` the product.
+    """
+
+    def __init__(self, steps, degrees=False):
+        self.degrees = degrees
+        self.factors = [(axis, _sym(angle)) for axis, angle in product_order(steps)]
+
+    def _angle_text(self, angle, render):
+        return render(angle) + ("°" if self.degrees else "")
+
+    def __str__(self):
+        return " ".join(f"R_{{{a},{self._angle_text(t, lambda e: sp.pretty(e, use_unicode=True))}}}"
+                        for a, t in self.factors)
+
+    def latex(self):
+        """The product as LaTeX, without dollar signs."""
+        deg = "^\\circ" if self.degrees else ""
+        return " ".join(f"R_{{{a},{sp.latex(t)}{deg}}}" for a, t in self.factors)
+
+    def _repr_latex_(self):
+        return f"${self.latex()}$"
+
+    def __repr__(self):
+        return f"ProductFormula({self})"
+
+    @property
+    def matrix(self):
+        """The product as a sympy Matrix."""
+        R = sp.eye(3)
+        for axis, angle in self.factors:
+            R = R * BASIC[axis](angle, self.degrees)
+        return R
+
+
+def product_formula(steps, degrees=False):
+    """The product formula of a step sequence: see :class:`ProductFormula`."""
+    return ProductFormula(steps, degrees)
