@@ -12,11 +12,11 @@ import numpy as np
 
 SCALAR = SimpleNamespace(
     atan2=math.atan2, hypot=math.hypot, sqrt=math.sqrt, cos=math.cos, sin=math.sin,
-    abs=abs, where=lambda cond, a, b: a if cond else b,
+    abs=abs, max=max, where=lambda cond, a, b: a if cond else b,
 )
 VECTOR = SimpleNamespace(
     atan2=np.arctan2, hypot=np.hypot, sqrt=np.sqrt, cos=np.cos, sin=np.sin,
-    abs=np.abs, where=np.where,
+    abs=np.abs, max=lambda *a: np.maximum.reduce(a), where=np.where,
 )
 
 
@@ -80,10 +80,11 @@ def stack_last(values, shape):
 
 
 def to_output_angles(values, shape, degrees):
-    """Angles out: normalise -0.0 to 0.0 and convert to degrees on request."""
+    """Angles out (a tuple for one rotation, an S+(n,) array for a batch): normalise -0.0
+    to 0.0 and convert to degrees on request."""
     if shape is None:
         if degrees:
             values = [math.degrees(v) for v in values]
         return np.array([v + 0.0 for v in values])
-    out = stack_last(values, shape) + 0.0
-    return np.rad2deg(out) if degrees else out
+    values += 0.0
+    return np.rad2deg(values, out=values) if degrees else values

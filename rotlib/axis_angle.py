@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from ._backend import SCALAR, VECTOR, angles, build_matrix, is_scalar
-from .so3 import DEFAULT_TOL, as_rotation
+from .so3 import DEFAULT_TOL, apply_to_rotations
 
 _DEFAULT_AXIS = (0.0, 0.0, 1.0)   # θ = 0: the axis is undefined; this is the convention
 
@@ -94,27 +94,32 @@ def axis_angle_to_matrix(k, theta, degrees=False):
     return build_matrix(_rodrigues(kx, ky, kz, t, m), shape)
 
 
-def _quaternion_rows(r):
-    """The symmetric matrix 4 q q^T of the quaternion q = (w, x, y, z) of R, as 4 rows."""
+def _axis_angle(r, m):
+    """(kx, ky, kz, θ) from the quaternion q = (w, x, y, z) = (c_{θ/2}, s_{θ/2} k) of R.
+
+    The rows of the symmetric matrix 4 q q^T are sums and differences of the r_ij; the row
+    with the largest diagonal entry (Shepperd) is q up to a positive scale, well conditioned.
+    """
     r11, r12, r13, r21, r22, r23, r31, r32, r33 = r
     a, b, c = r32 - r23, r13 - r31, r21 - r12          # 4 w (x, y, z)
     d, e, f = r12 + r21, r13 + r31, r23 + r32          # 4 (xy, xz, yz)
-    return ((1.0 + r11 + r22 + r33, a, b, c),
-            (a, 1.0 + r11 - r22 - r33, d, e),
-            (b, d, 1.0 - r11 + r22 - r33, f),
-            (c, e, f, 1.0 - r11 - r22 + r33))
+    dw, dx = 1.0 + r11 + r22 + r33, 1.0 + r11 - r22 - r33   # 4 w², 4 x²
+    dy, dz = 1.0 - r11 + r22 - r33, 1.0 - r11 - r22 + r33   # 4 y², 4 z²
+    use_w, use_x, use_y = dw >= m.max(dx, dy, dz), dx >= m.max(dy, dz), dy >= dz
 
+    def pick(qw, qx, qy, qz):                          # the chosen row's entry
+        return m.where(use_w, qw, m.where(use_x, qx, m.where(use_y, qy, qz)))
 
-def _axis_angle_from_quaternion(w, x, y, z, m):
-    n = m.sqrt(x * x + y * y + z * z)                  # |s_{θ/2}|, up to the row's scale
+    w = pick(dw, a, b, c)
+    x = pick(a, dx, d, e)
+    y = pick(b, d, dy, f)
+    z = pick(c, e, f, dz)
+    n = m.sqrt(x * x + y * y + z * z)                  # s_{θ/2}, times the row's scale
     theta = 2.0 * m.atan2(n, m.abs(w))
-    sign = m.where(w < 0, -1.0, 1.0)
-    zero = n == 0
-    safe = m.where(zero, 1.0, n)
-    k = (m.where(zero, _DEFAULT_AXIS[0], sign * x / safe),
-         m.where(zero, _DEFAULT_AXIS[1], sign * y / safe),
-         m.where(zero, _DEFAULT_AXIS[2], sign * z / safe))
-    return k, theta
+    zero = n == 0                                      # θ = 0: the axis is a convention
+    scale = m.where(zero, 1.0, m.where(w < 0, -n, n))
+    return (m.where(zero, _DEFAULT_AXIS[0], x / scale), m.where(zero, _DEFAULT_AXIS[1], y / scale),
+            m.where(zero, _DEFAULT_AXIS[2], z / scale), theta)
 
 
 def matrix_to_axis_angle(R, degrees=False, tol=DEFAULT_TOL):
@@ -150,15 +155,9 @@ def matrix_to_axis_angle(R, degrees=False, tol=DEFAULT_TOL):
     >>> rl.matrix_to_axis_angle(np.eye(3))
     (array([0., 0., 1.]), np.float64(0.0))
     """
-    r, shape = as_rotation(R, tol)
-    rows = _quaternion_rows(r)
+    values, shape = apply_to_rotations(R, _axis_angle, tol)
     if shape is None:
-        q = rows[max(range(4), key=lambda i: rows[i][i])]
-        (kx, ky, kz), theta = _axis_angle_from_quaternion(*q, SCALAR)
-        theta = math.degrees(theta) if degrees else theta
-        return np.array((kx, ky, kz), dtype=float), np.float64(theta)
-    K = np.stack([np.stack(np.broadcast_arrays(*row), axis=-1) for row in rows], axis=-2)
-    best = np.argmax(np.diagonal(K, axis1=-2, axis2=-1), axis=-1)
-    q = np.take_along_axis(K, best[..., None, None], axis=-2)[..., 0, :]
-    k, theta = _axis_angle_from_quaternion(q[..., 0], q[..., 1], q[..., 2], q[..., 3], VECTOR)
-    return np.stack(k, axis=-1), (np.rad2deg(theta) if degrees else theta)
+        kx, ky, kz, theta = values
+        return np.array((kx, ky, kz)), np.float64(math.degrees(theta) if degrees else theta)
+    theta = values[..., 3]
+    return values[..., :3], (np.rad2deg(theta) if degrees else theta)

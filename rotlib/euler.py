@@ -8,9 +8,9 @@ R_{z,φ} is removed, and θ and ψ are read from R_{z,-φ} R = R_{y,θ} R_{z,ψ}
 """
 import numpy as np
 
-from ._backend import SCALAR, VECTOR, angles, build_matrix, to_output_angles
+from ._backend import angles, build_matrix, to_output_angles
 from .singularity import SINGULAR_TOL
-from .so3 import DEFAULT_TOL, as_rotation
+from .so3 import DEFAULT_TOL, apply_to_rotations
 
 
 def _check_branch(branch):
@@ -50,9 +50,12 @@ def zyz_to_matrix(phi, theta, psi, degrees=False):
 
 def _zyz(r, b, m):
     r11, r12, r13, r21, r22, r23, r31, r32, r33 = r
-    h = m.hypot(r13, r23)                                  # |s_θ|
-    phi = m.where(h <= SINGULAR_TOL, 0.0, m.atan2(b * r23, b * r13))
-    c, s = m.cos(phi), m.sin(phi)
+    h = m.sqrt(r13 * r13 + r23 * r23)                      # |s_θ|
+    singular = h <= SINGULAR_TOL
+    h1 = m.where(singular, 1.0, h)
+    c = m.where(singular, 1.0, b * r13 / h1)               # c_φ, s_φ: (r13, r23) = s_θ (c_φ, s_φ)
+    s = m.where(singular, 0.0, b * r23 / h1)
+    phi = m.atan2(s, c)
     theta = m.atan2(b * h, r33)
     psi = m.atan2(c * r21 - s * r11, c * r22 - s * r12)   # row 2 of R_{z,-φ} R
     return phi, theta, psi
@@ -94,6 +97,6 @@ def matrix_to_zyz(R, branch=1, degrees=False, tol=DEFAULT_TOL):
     array([0. , 0. , 0.7])
     """
     _check_branch(branch)
-    r, shape = as_rotation(R, tol)
-    m = SCALAR if shape is None else VECTOR
-    return to_output_angles(_zyz(r, float(branch), m), shape, degrees)
+    b = float(branch)
+    angles_, shape = apply_to_rotations(R, lambda r, m: _zyz(r, b, m), tol)
+    return to_output_angles(angles_, shape, degrees)

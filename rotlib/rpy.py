@@ -8,10 +8,10 @@ the rotation about x "roll" and about z "yaw"; this text does the opposite. scip
 Inverse, accurate everywhere: φ from the first column (c_φ c_θ, s_φ c_θ, -s_θ), then θ and ψ
 from R_{z,-φ} R = R_{y,θ} R_{x,ψ}, whose second row is (0, c_ψ, -s_ψ) whatever θ is.
 """
-from ._backend import SCALAR, VECTOR, angles, build_matrix, to_output_angles
+from ._backend import angles, build_matrix, to_output_angles
 from .euler import _check_branch
 from .singularity import SINGULAR_TOL
-from .so3 import DEFAULT_TOL, as_rotation
+from .so3 import DEFAULT_TOL, apply_to_rotations
 
 
 def rpy_to_matrix(phi, theta, psi, degrees=False):
@@ -46,9 +46,12 @@ def rpy_to_matrix(phi, theta, psi, degrees=False):
 
 def _rpy(r, b, m):
     r11, r12, r13, r21, r22, r23, r31, r32, r33 = r
-    h = m.hypot(r11, r21)                                  # |c_θ|
-    phi = m.where(h <= SINGULAR_TOL, 0.0, m.atan2(b * r21, b * r11))
-    c, s = m.cos(phi), m.sin(phi)
+    h = m.sqrt(r11 * r11 + r21 * r21)                      # |c_θ|
+    singular = h <= SINGULAR_TOL
+    h1 = m.where(singular, 1.0, h)
+    c = m.where(singular, 1.0, b * r11 / h1)               # c_φ, s_φ: (r11, r21) = c_θ (c_φ, s_φ)
+    s = m.where(singular, 0.0, b * r21 / h1)
+    phi = m.atan2(s, c)
     theta = m.atan2(-r31, b * h)
     psi = m.atan2(s * r13 - c * r23, c * r22 - s * r12)   # row 2 of R_{z,-φ} R
     return phi, theta, psi
@@ -87,6 +90,6 @@ def matrix_to_rpy(R, branch=1, degrees=False, tol=DEFAULT_TOL):
     array([0.        , 1.57079633, 0.        ])
     """
     _check_branch(branch)
-    r, shape = as_rotation(R, tol)
-    m = SCALAR if shape is None else VECTOR
-    return to_output_angles(_rpy(r, float(branch), m), shape, degrees)
+    b = float(branch)
+    angles_, shape = apply_to_rotations(R, lambda r, m: _rpy(r, b, m), tol)
+    return to_output_angles(angles_, shape, degrees)

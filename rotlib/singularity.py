@@ -5,8 +5,7 @@ at s_θ = 0 the first and last rotations share an axis and only φ ± ψ is dete
 RPY: the first column of R_{z,φ} R_{y,θ} R_{x,ψ} is (c_φ c_θ, s_φ c_θ, -s_θ), so
 hypot(r11, r21) = |c_θ|; at c_θ = 0 only φ ∓ ψ is determined.
 """
-from .so3 import DEFAULT_TOL, as_rotation
-from ._backend import SCALAR, VECTOR
+from .so3 import DEFAULT_TOL, apply_to_rotations
 
 #: "Singular" means zero to rounding: at or below this margin the text's convention phi = 0
 #: applies; above it the general formulas do (and stay accurate).
@@ -34,8 +33,8 @@ def singular_margin(R, convention="zyz", tol=DEFAULT_TOL):
         i, j = _MARGIN_ENTRIES[convention]
     except KeyError:
         raise ValueError(f"convention must be 'zyz' or 'rpy', got {convention!r}") from None
-    r, shape = as_rotation(R, tol)
-    return (SCALAR if shape is None else VECTOR).hypot(r[i], r[j])
+    values, shape = apply_to_rotations(R, lambda r, m: (m.hypot(r[i], r[j]),), tol)
+    return values[0] if shape is None else values[..., 0]
 
 
 def zyz_singular_margin(R, tol=DEFAULT_TOL):
