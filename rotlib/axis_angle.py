@@ -13,16 +13,16 @@ import math
 
 import numpy as np
 
-from ._backend import SCALAR, VECTOR, angles, build_matrix, is_scalar
+from ._backend import SCALAR, VECTOR, matrix_from_angles
 from .so3 import DEFAULT_TOL, apply_to_rotations
 
 _DEFAULT_AXIS = (0.0, 0.0, 1.0)   # θ = 0: the axis is undefined; this is the convention
 
 
 def _unit_axis(k):
-    """Normalise a non-zero 3-vector or a stack of them; return ``(kx, ky, kz), shape``.
+    """Normalise a non-zero 3-vector or a stack of them; return ``(kx, ky, kz)``.
 
-    ``shape`` is None for a single axis (Python floats), else the leading shape.
+    Python floats for a single axis, arrays of the leading shape for a stack.
     Raises ValueError for zero, non-finite or wrongly shaped axes.
     """
     try:
@@ -32,11 +32,11 @@ def _unit_axis(k):
     if k.ndim == 0 or k.shape[-1] != 3:
         raise ValueError(f"axis must have shape (3,) or (..., 3), got {k.shape}")
     if k.shape == (3,):
-        m, (x, y, z), shape = SCALAR, k.tolist(), None
+        m, (x, y, z) = SCALAR, k.tolist()
         scale = max(abs(x), abs(y), abs(z))
         finite, nonzero = math.isfinite(x + y + z), scale > 0
     else:
-        m, (x, y, z), shape = VECTOR, np.moveaxis(k, -1, 0), k.shape[:-1]
+        m, (x, y, z) = VECTOR, np.moveaxis(k, -1, 0)
         scale = np.abs(k).max(axis=-1)
         finite, nonzero = np.isfinite(k).all(), (scale > 0).all()
     if not finite:
@@ -45,10 +45,10 @@ def _unit_axis(k):
         raise ValueError("axis must be non-zero: a zero vector defines no rotation axis")
     x, y, z = x / scale, y / scale, z / scale          # scaled first: no underflow for tiny k
     n = m.sqrt(x * x + y * y + z * z)
-    return (x / n, y / n, z / n), shape
+    return x / n, y / n, z / n
 
 
-def _rodrigues(kx, ky, kz, t, m):
+def _rodrigues(m, t, kx, ky, kz):
     c, s = m.cos(t), m.sin(t)
     v = 2.0 * m.sin(0.5 * t) ** 2                      # vers θ = 1 - c_θ
     return (kx * kx * v + c, kx * ky * v - kz * s, kx * kz * v + ky * s,
@@ -86,12 +86,7 @@ def axis_angle_to_matrix(k, theta, degrees=False):
     ...             rl.axis_angle_to_matrix([-1, -1, 0], -0.4))   # R_{k,θ} = R_{-k,-θ}
     True
     """
-    (kx, ky, kz), shape = _unit_axis(k)
-    if shape is None and is_scalar(theta):
-        m, shape, (t,) = angles(theta, degrees=degrees)
-    else:
-        m, shape, (t, kx, ky, kz) = angles(theta, kx, ky, kz, degrees=degrees)
-    return build_matrix(_rodrigues(kx, ky, kz, t, m), shape)
+    return matrix_from_angles(_rodrigues, theta, *_unit_axis(k), degrees=degrees)
 
 
 def _axis_angle(r, m):

@@ -2,23 +2,21 @@
 
 SymPy's ``rot_axis1/2/3`` are the transposes of these; ``rot_ccw_axis1/2/3`` equal them.
 """
-from ._backend import angles, build_matrix
+from ._backend import matrix_from_angles
 
 
-def _basic(axis_entries, theta, degrees):
-    m, shape, (t,) = angles(theta, degrees=degrees)
-    return build_matrix(axis_entries(m.cos(t), m.sin(t)), shape)
-
-
-def _x(c, s):
+def _x(m, t):
+    c, s = m.cos(t), m.sin(t)
     return (1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
 
 
-def _y(c, s):
+def _y(m, t):
+    c, s = m.cos(t), m.sin(t)
     return (c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
 
 
-def _z(c, s):
+def _z(m, t):
+    c, s = m.cos(t), m.sin(t)
     return (c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
 
 
@@ -43,7 +41,7 @@ def rotx(theta, degrees=False):
     >>> rl.rotx([0.1, 0.2, 0.3]).shape
     (3, 3, 3)
     """
-    return _basic(_x, theta, degrees)
+    return matrix_from_angles(_x, theta, degrees=degrees)
 
 
 def roty(theta, degrees=False):
@@ -55,7 +53,7 @@ def roty(theta, degrees=False):
     >>> np.round(rl.roty(90, degrees=True) @ [0, 0, 1], 12)   # z0 goes to x0
     array([1., 0., 0.])
     """
-    return _basic(_y, theta, degrees)
+    return matrix_from_angles(_y, theta, degrees=degrees)
 
 
 def rotz(theta, degrees=False):
@@ -67,7 +65,7 @@ def rotz(theta, degrees=False):
     >>> np.round(rl.rotz(90, degrees=True) @ [1, 0, 0], 12)   # x0 goes to y0
     array([0., 1., 0.])
     """
-    return _basic(_z, theta, degrees)
+    return matrix_from_angles(_z, theta, degrees=degrees)
 
 
 #: axis name -> function, the one place axis names are defined

@@ -8,7 +8,7 @@ R_{z,φ} is removed, and θ and ψ are read from R_{z,-φ} R = R_{y,θ} R_{z,ψ}
 """
 import numpy as np
 
-from ._backend import angles, build_matrix, to_output_angles
+from ._backend import matrix_from_angles, to_output_angles
 from .singularity import SINGULAR_TOL
 from .so3 import DEFAULT_TOL, apply_to_rotations
 
@@ -16,6 +16,15 @@ from .so3 import DEFAULT_TOL, apply_to_rotations
 def _check_branch(branch):
     if branch not in (1, -1):
         raise ValueError(f"branch must be 1 or -1, got {branch!r}")
+
+
+def _zyz_entries(m, f, t, p):
+    cf, sf, ct, st, cp, sp = m.cos(f), m.sin(f), m.cos(t), m.sin(t), m.cos(p), m.sin(p)
+    return (
+        cf * ct * cp - sf * sp, -cf * ct * sp - sf * cp, cf * st,
+        sf * ct * cp + cf * sp, -sf * ct * sp + cf * cp, sf * st,
+        -st * cp, st * sp, ct,
+    )
 
 
 def zyz_to_matrix(phi, theta, psi, degrees=False):
@@ -39,13 +48,7 @@ def zyz_to_matrix(phi, theta, psi, degrees=False):
     >>> np.allclose(R, rl.rotz(0.1) @ rl.roty(0.2) @ rl.rotz(0.3))
     True
     """
-    m, shape, (f, t, p) = angles(phi, theta, psi, degrees=degrees)
-    cf, sf, ct, st, cp, sp = m.cos(f), m.sin(f), m.cos(t), m.sin(t), m.cos(p), m.sin(p)
-    return build_matrix((
-        cf * ct * cp - sf * sp, -cf * ct * sp - sf * cp, cf * st,
-        sf * ct * cp + cf * sp, -sf * ct * sp + cf * cp, sf * st,
-        -st * cp, st * sp, ct,
-    ), shape)
+    return matrix_from_angles(_zyz_entries, phi, theta, psi, degrees=degrees)
 
 
 def _zyz(r, b, m):

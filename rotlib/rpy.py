@@ -8,10 +8,19 @@ the rotation about x "roll" and about z "yaw"; this text does the opposite. scip
 Inverse, accurate everywhere: φ from the first column (c_φ c_θ, s_φ c_θ, -s_θ), then θ and ψ
 from R_{z,-φ} R = R_{y,θ} R_{x,ψ}, whose second row is (0, c_ψ, -s_ψ) whatever θ is.
 """
-from ._backend import angles, build_matrix, to_output_angles
+from ._backend import matrix_from_angles, to_output_angles
 from .euler import _check_branch
 from .singularity import SINGULAR_TOL
 from .so3 import DEFAULT_TOL, apply_to_rotations
+
+
+def _rpy_entries(m, f, t, p):
+    cf, sf, ct, st, cp, sp = m.cos(f), m.sin(f), m.cos(t), m.sin(t), m.cos(p), m.sin(p)
+    return (
+        cf * ct, -sf * cp + cf * st * sp, sf * sp + cf * st * cp,
+        sf * ct, cf * cp + sf * st * sp, -cf * sp + sf * st * cp,
+        -st, ct * sp, ct * cp,
+    )
 
 
 def rpy_to_matrix(phi, theta, psi, degrees=False):
@@ -35,13 +44,7 @@ def rpy_to_matrix(phi, theta, psi, degrees=False):
     >>> np.allclose(R, rl.rotz(0.1) @ rl.roty(0.2) @ rl.rotx(0.3))
     True
     """
-    m, shape, (f, t, p) = angles(phi, theta, psi, degrees=degrees)
-    cf, sf, ct, st, cp, sp = m.cos(f), m.sin(f), m.cos(t), m.sin(t), m.cos(p), m.sin(p)
-    return build_matrix((
-        cf * ct, -sf * cp + cf * st * sp, sf * sp + cf * st * cp,
-        sf * ct, cf * cp + sf * st * sp, -cf * sp + sf * st * cp,
-        -st, ct * sp, ct * cp,
-    ), shape)
+    return matrix_from_angles(_rpy_entries, phi, theta, psi, degrees=degrees)
 
 
 def _rpy(r, b, m):
