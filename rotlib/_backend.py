@@ -86,13 +86,6 @@ def matrix_from_angles(entries, *values, degrees=False):
     return out.reshape(shape + (3, 3))
 
 
-def stack_last(values, shape):
-    """Stack scalars (``shape is None``) or arrays along a new last axis as float64."""
-    if shape is None:
-        return np.array(values, dtype=float)
-    return np.stack(np.broadcast_arrays(*values), axis=-1)
-
-
 def to_output_angles(values, shape, degrees):
     """Angles out (a tuple for one rotation, an S+(n,) array for a batch): normalise -0.0
     to 0.0 and convert to degrees on request."""
