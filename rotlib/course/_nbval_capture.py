@@ -1,0 +1,161 @@
+"""pytest plugin, loaded by the grader next to nbval: records what each cell did.
+
+It runs in the pytest process, never in the student's kernel. Given ``--rotlib-plan PLAN``
+(a JSON file the grader wrote: the results path, the per-cell timeout and which code cells
+are probes), it wraps nbval's ``IPyNbCell.runtest`` and appends one JSON line per cell to the
+results file as soon as the cell ends: its outcome (``passed``, ``error``, ``timeout``), the
+exception name, and, for probe cells only, the text printed on stdout. The kernel cannot write
+that file (Landlock confines it to its own folder).
+
+A watchdog thread polls the kernel process: when it dies (``os._exit``, a segfault, a killed
+process) the plugin records ``kernel died`` at once and ends the run, instead of waiting for
+nbval's timeout; when a cell outlives its timeout because the kernel ignores the interrupt,
+the watchdog records the timeout and ends the run too.
+"""
+import json
+import os
+import threading
+import time
+
+from . import sandbox
+
+_MAX_PROBE_OUTPUT = 1 << 20  # a probe prints one line; more than 1 MB is not an answer
+_EXIT_KERNEL_GONE = 3
+
+
+class _Recorder:
+    """Appends JSON lines to the results file, one writer at a time."""
+
+    def __init__(self, path):
+        self._file = open(path, "a", encoding="utf-8")
+        self._lock = threading.Lock()
+
+    def write(self, **record):
+        with self._lock:
+            record["t"] = round(time.monotonic(), 3)
+            self._file.write(json.dumps(record) + "\n")
+            self._file.flush()
+
+
+class _State:
+    def __init__(self, plan):
+        self.plan = plan
+        self.probes = {int(k) for k in plan["probes"]}
+        self.timeout = float(plan["cell_timeout"])
+        self.record = _Recorder(plan["results"]).write
+        self.cell = None        # code cell index now running
+        self.started = None     # when it started
+        self.kernel_pid = None
+        self.done = False       # set before nbval stops the kernel on purpose
+
+
+_state = None
+
+
+def pytest_addoption(parser):
+    parser.addoption("--rotlib-plan", default=None, help="grading plan (rotlib grader only)")
+
+
+def pytest_configure(config):
+    global _state
+    path = config.getoption("--rotlib-plan")
+    if path is None:
+        return
+    with open(path, encoding="utf-8") as f:
+        _state = _State(json.load(f))
+    from nbval import kernel, plugin
+    kernel.RunningKernel._ensure_iopub_up = _ensure_iopub_up
+    _wrap(plugin.IPyNbFile, "setup", _file_setup)
+    _wrap(plugin.IPyNbFile, "teardown", _file_teardown)
+    _wrap(plugin.IPyNbCell, "runtest", _cell_runtest)
+
+
+def _wrap(cls, name, wrapper):
+    original = getattr(cls, name)
+    setattr(cls, name, lambda self: wrapper(self, original))
+
+
+def _file_setup(nbfile, original):
+    """Start the kernel (nbval), then the watchdog on its process."""
+    _state.record(event="starting kernel")
+    original(nbfile)
+    _state.kernel_pid = nbfile.kernel.km.provisioner.pid
+    _state.record(event="kernel started", pid=_state.kernel_pid)
+    threading.Thread(target=_watchdog, daemon=True).start()
+
+
+def _file_teardown(nbfile, original):
+    """All cells ran: record it, then end at once (a graceful kernel shutdown costs 0.5 s
+    and nothing is left to learn from the kernel)."""
+    _state.done = True
+    _state.record(event="finished")
+    sandbox.kill_tree(os.getpid(), include_self=False)
+    os._exit(0)
+
+
+def _ensure_iopub_up(running_kernel):
+    """nbval's wait for the kernel's output channel, polling every 50 ms instead of 1 s."""
+    from queue import Empty
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline:
+        msg_id = running_kernel.kc.kernel_info()
+        running_kernel.await_reply(msg_id, timeout=10)
+        try:
+            running_kernel.await_idle(msg_id, 0.05)
+            return
+        except Empty:
+            continue
+    raise RuntimeError("the kernel's output channel did not come up in 30 s")
+
+
+def _cell_runtest(cell, original):
+    """Run one cell through nbval and record its outcome (never re-raise: nbval's failure
+    text shows reference outputs and must not reach anyone)."""
+    n = cell.cell_num
+    _state.cell, _state.started = n, time.monotonic()
+    outcome, ename = "passed", None
+    try:
+        original(cell)
+    except Exception as exc:  # nbval reports a cell error, a timeout or a dead kernel
+        outcome, ename = _classify(cell, exc)
+    seconds = time.monotonic() - _state.started
+    _state.cell = None
+    stdout = _stdout(cell) if n in _state.probes else None
+    _state.record(cell=n, outcome=outcome, ename=ename, seconds=round(seconds, 3), stdout=stdout)
+    if outcome == "timeout" and not sandbox.is_alive(_state.kernel_pid):
+        _end_run(n, "timeout")
+
+
+def _classify(cell, exc):
+    """(outcome, exception name) of a failed cell."""
+    errors = [o for o in (cell.test_outputs or []) if o.get("output_type") == "error"]
+    ename = str(errors[-1].get("ename", ""))[:80] if errors else type(exc).__name__
+    if "Timeout" in str(exc) or cell.parent.timed_out and ename == "KeyboardInterrupt":
+        return "timeout", None
+    return "error", ename
+
+
+def _stdout(cell):
+    text = "".join(o.get("text", "") for o in (cell.test_outputs or [])
+                   if o.get("output_type") == "stream" and o.get("name") == "stdout")
+    return text[-_MAX_PROBE_OUTPUT:]
+
+
+def _watchdog():
+    """End the run as soon as the kernel is dead, or hangs past its timeout unstoppably."""
+    while True:
+        time.sleep(0.05)
+        if _state.done:
+            return
+        n, started = _state.cell, _state.started
+        if not sandbox.is_alive(_state.kernel_pid):
+            late = n is not None and time.monotonic() - started > _state.timeout
+            _end_run(n, "timeout" if late else "kernel died")
+        if n is not None and time.monotonic() - started > _state.timeout + 1.5:
+            _end_run(n, "timeout")
+
+
+def _end_run(n, outcome):
+    _state.record(cell=n, outcome=outcome, ename=None, seconds=None, stdout=None, final=True)
+    sandbox.kill_tree(os.getpid(), include_self=False)
+    os._exit(_EXIT_KERNEL_GONE)

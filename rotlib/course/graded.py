@@ -1,0 +1,186 @@
+"""The graded notebook: a student's code, in the student's order, with the grader's probes.
+
+:func:`read_submission` turns a submitted file into a notebook or says in a few words why it
+cannot be graded. :func:`build` then keeps every code cell the student wrote (answer cells and
+cells the student added) and replaces each instructor CHECK cell by the grader's *probe* for
+that part: the part's HIDDEN inputs, taken from the instructor's source, followed by code that
+prints one line, a per-run random marker and the JSON of the student's values. A check cell is
+recognised by its first line, its ``metadata.rotlib``, its cell id or its exact source (any one
+is enough: a recognised cell is dropped, so disguising a cell only removes it); a deleted check
+is replaced right after the part's answer cell and the student's cells that follow it.
+
+Nothing the submission says about outputs, tags, metadata or kernelspec reaches the graded
+notebook: cells are rebuilt from their source alone, with no stored outputs.
+"""
+import json
+import re
+from dataclasses import dataclass, field
+
+import nbformat
+
+_ROLE_LINE = re.compile(r"\s*#\s*(ANSWER|CHECK|HIDDEN)\s+([A-Za-z_][A-Za-z0-9_]*)")
+KERNEL_NAME = "rotlib-grader"
+
+
+@dataclass
+class Part:
+    """What the grader needs of one graded part of an exercise set (from the instructor
+    source). `plan` is the part's ``rotlib.course.checks.CheckPlan``."""
+
+    id: str
+    points: float
+    answer: dict
+    check: dict
+    hidden: str | None
+    plan: object
+
+
+@dataclass
+class Graded:
+    """A graded notebook and the map from its code cells back to the submission."""
+
+    notebook: object
+    probes: dict = field(default_factory=dict)      # code cell index -> part id
+    origin: dict = field(default_factory=dict)      # code cell index -> submission cell number
+    student_sources: list = field(default_factory=list)
+    notes: dict = field(default_factory=dict)       # part id -> remarks for the feedback
+
+    @property
+    def python_source(self):
+        """The student's cells that can run, as one Python source (IPython syntax such as
+        ``%time`` translated): what is scanned for forbidden functions. A cell that does not
+        compile never runs, so it cannot call anything and is left out."""
+        from IPython.core.inputtransformer2 import TransformerManager
+        transform, kept = TransformerManager().transform_cell, []
+        for source in self.student_sources:
+            try:
+                python = transform(source)
+                compile(python, "<cell>", "exec", dont_inherit=True)
+            except (SyntaxError, ValueError):
+                continue
+            kept.append(python)
+        return "\n".join(kept)
+
+
+class Unreadable(Exception):
+    """The submission is not a notebook we can grade; the message is the row's status."""
+
+
+def read_submission(data):
+    """Parse the bytes of a submitted file into a version-4 notebook.
+
+    Raises
+    ------
+    Unreadable
+        With a short status: ``empty file``, ``not JSON``, ``not a notebook``,
+        ``invalid notebook``.
+    """
+    if not data.strip():
+        raise Unreadable("empty file")
+    try:
+        raw = json.loads(data.decode("utf-8-sig"))
+    except (UnicodeDecodeError, ValueError, RecursionError):
+        raise Unreadable("not JSON") from None
+    if not isinstance(raw, dict) or not isinstance(raw.get("cells", raw.get("worksheets")), list):
+        raise Unreadable("not a notebook")
+    try:
+        nb = nbformat.reads(json.dumps(raw), as_version=4)
+        nbformat.validate(nb)
+    except Exception:  # nbformat raises many kinds on malformed input
+        raise Unreadable("invalid notebook") from None
+    return nb
+
+
+def _source(cell):
+    src = cell.get("source", "")
+    return "".join(src) if isinstance(src, list) else str(src)
+
+
+def _normal(source):
+    """Source compared for identity: without trailing spaces and blank lines."""
+    return "\n".join(line.rstrip() for line in source.strip().splitlines())
+
+
+def _same_id(cell, instructor_cell):
+    return bool(cell.get("id")) and cell.get("id") == instructor_cell.get("id")
+
+
+def _role(cell, parts):
+    """("check" | "answer" | None, part id) of a submitted code cell."""
+    src = _source(cell)
+    match = _ROLE_LINE.match(src.splitlines()[0] if src.strip() else "")
+    meta = cell.get("metadata", {}).get("rotlib", {})
+    meta = meta if isinstance(meta, dict) else {}
+    for part in parts:
+        if ((match and match.groups() == ("CHECK", part.id))
+                or (meta.get("role") == "check" and meta.get("part") == part.id)
+                or _same_id(cell, part.check)
+                or _normal(src) == _normal(_source(part.check))):
+            return "check", part.id
+    for part in parts:
+        if ((match and match.groups() == ("ANSWER", part.id))
+                or (meta.get("role") == "answer" and meta.get("part") == part.id)
+                or _same_id(cell, part.answer)):
+            return "answer", part.id
+    return None, None
+
+
+def _probe_positions(roles, parts):
+    """Where each part's probe goes: index into `roles` before which it is inserted."""
+    positions = {}
+    for part in parts:
+        checks = [i for i, (kind, p) in enumerate(roles) if kind == "check" and p == part.id]
+        answers = [i for i, (kind, p) in enumerate(roles) if kind == "answer" and p == part.id]
+        if checks:
+            positions[part.id] = checks[-1]
+        elif answers:
+            later = [i for i in range(answers[-1] + 1, len(roles)) if roles[i][0] is not None]
+            positions[part.id] = later[0] if later else len(roles)
+        else:
+            positions[part.id] = len(roles)
+    return positions
+
+
+def probe_source(part, marker):
+    """The probe cell for `part`: code that runs the student's answer (a function on the
+    instructor's hidden inputs) and prints `marker` + JSON of the values."""
+    return part.plan.emit_code(part.hidden, marker)
+
+
+def build(submission, parts, marker):
+    """The graded notebook for `submission` (a version-4 notebook) and its cell map.
+
+    Parameters
+    ----------
+    submission : nbformat.NotebookNode
+    parts : list of Part
+        In the order of the instructor source.
+    marker : str
+        Per-run random marker the probes print before the student's values.
+    """
+    code = [(k, c) for k, c in enumerate(submission.cells, start=1) if c.get("cell_type") == "code"]
+    roles = [_role(c, parts) for _, c in code]
+    positions = _probe_positions(roles, parts)
+    graded = Graded(nbformat.v4.new_notebook())
+    graded.notebook.metadata = {"kernelspec": {"name": KERNEL_NAME, "display_name": "grader",
+                                               "language": "python"}}
+    cells = graded.notebook.cells
+
+    def add_probes(index):
+        for part in parts:
+            if positions[part.id] == index:
+                graded.probes[len(cells)] = part.id
+                cells.append(nbformat.v4.new_code_cell(probe_source(part, marker)))
+
+    for index, ((number, cell), (kind, _)) in enumerate(zip(code, roles)):
+        add_probes(index)
+        if kind != "check":
+            graded.origin[len(cells)] = number
+            graded.student_sources.append(_source(cell))
+            cells.append(nbformat.v4.new_code_cell(_source(cell)))
+    add_probes(len(code))
+    for part in parts:
+        if not any(kind == "check" and p == part.id for kind, p in roles):
+            graded.notes.setdefault(part.id, []).append(
+                "Its check cell was missing from your notebook; it was graded after your answer.")
+    return graded

@@ -1,0 +1,232 @@
+"""Containment for a student's kernel: Landlock, scratch folders, process-tree kill.
+
+The grader runs every submission in a fresh scratch folder under the system temp folder. The
+student's kernel is started by :func:`kernel_main` (the ``argv`` of the kernelspec the grader
+writes), which confines it with Landlock before ipykernel starts:
+
+- it may write only inside its own scratch folder (and ``/dev/null``, ``/dev/shm``);
+- it may read only what Python, numpy and rotlib need (the interpreter's prefix, system
+  libraries, ``/etc``, ``/proc``, ``/sys``, the rotlib package) and its scratch folder: not the
+  exercise sources, not the other submissions, not the grader's output folder;
+- it may not signal processes outside its sandbox (Landlock ABI >= 6).
+
+Landlock is a Linux security module usable without privileges; where it is missing the kernel
+runs unconfined and the grader says so in the status (:func:`landlock_abi` tells in advance).
+"""
+import ctypes
+import os
+import signal
+import sys
+import time
+
+# x86_64 and aarch64 share these numbers (they were added after the syscall tables merged).
+_SYS_CREATE_RULESET, _SYS_ADD_RULE, _SYS_RESTRICT_SELF = 444, 445, 446
+_CREATE_RULESET_VERSION = 1
+_RULE_PATH_BENEATH = 1
+_PR_SET_NO_NEW_PRIVS = 38
+_PR_SET_CHILD_SUBREAPER = 36
+
+_EXECUTE, _WRITE_FILE, _READ_FILE, _READ_DIR = 1 << 0, 1 << 1, 1 << 2, 1 << 3
+_READ = _READ_FILE | _READ_DIR
+_SCOPE_SIGNAL = 1 << 1  # ABI 6: no signals to processes outside the domain
+
+
+def _fs_access(abi):
+    """Every filesystem right the running kernel's Landlock ABI knows (bits 0..12, 13, 14, 15)."""
+    nbits = 13 + (abi >= 2) + (abi >= 3) + (abi >= 5)
+    return (1 << nbits) - 1
+
+
+class _RulesetAttr(ctypes.Structure):
+    _fields_ = [("handled_access_fs", ctypes.c_uint64), ("handled_access_net", ctypes.c_uint64),
+                ("scoped", ctypes.c_uint64)]
+
+
+class _PathBeneathAttr(ctypes.Structure):
+    _pack_ = 1
+    _fields_ = [("allowed_access", ctypes.c_uint64), ("parent_fd", ctypes.c_int32)]
+
+
+_libc = ctypes.CDLL(None, use_errno=True)
+
+
+def _check(ret, what):
+    if ret < 0:
+        err = ctypes.get_errno()
+        raise OSError(err, f"{what}: {os.strerror(err)}")
+    return ret
+
+
+def landlock_abi():
+    """The Landlock ABI version of the running Linux kernel, 0 if Landlock is unavailable."""
+    if not sys.platform.startswith("linux"):
+        return 0
+    ret = _libc.syscall(_SYS_CREATE_RULESET, None, ctypes.c_size_t(0),
+                        ctypes.c_uint32(_CREATE_RULESET_VERSION))
+    return max(ret, 0)
+
+
+def restrict(rules):
+    """Confine this process (and what it starts) to `rules`, irreversibly.
+
+    Parameters
+    ----------
+    rules : list of (path, str)
+        Paths and their rights: ``"r"`` read, ``"rx"`` read and execute, ``"rw"`` read and
+        write (everything: create, remove, truncate). Missing paths are skipped.
+
+    Returns
+    -------
+    int
+        The Landlock ABI used.
+
+    Raises
+    ------
+    OSError
+        If Landlock is unavailable or refuses the ruleset.
+    """
+    abi = landlock_abi()
+    if abi < 1:
+        raise OSError("Landlock is not available in this Linux kernel")
+    everything = _fs_access(abi)
+    rights = {"r": _READ, "rx": _READ | _EXECUTE, "rw": everything & ~_EXECUTE}
+    attr = _RulesetAttr(everything, 0, _SCOPE_SIGNAL if abi >= 6 else 0)
+    size = ctypes.sizeof(_RulesetAttr) if abi >= 6 else 8
+    fd = _check(_libc.syscall(_SYS_CREATE_RULESET, ctypes.byref(attr), ctypes.c_size_t(size),
+                              ctypes.c_uint32(0)), "landlock_create_ruleset")
+    try:
+        for path, mode in rules:
+            _add_rule(fd, path, rights[mode])
+        _check(_libc.prctl(_PR_SET_NO_NEW_PRIVS, 1, 0, 0, 0), "prctl(NO_NEW_PRIVS)")
+        _check(_libc.syscall(_SYS_RESTRICT_SELF, fd, ctypes.c_uint32(0)), "landlock_restrict_self")
+    finally:
+        os.close(fd)
+    return abi
+
+
+def _add_rule(ruleset_fd, path, access):
+    try:
+        pfd = os.open(path, os.O_PATH | os.O_CLOEXEC)
+    except OSError:
+        return
+    try:
+        if not os.path.isdir(path):  # file rules take only file rights
+            access &= _EXECUTE | _WRITE_FILE | _READ_FILE | (1 << 14) | (1 << 15)
+        rule = _PathBeneathAttr(access, pfd)
+        _check(_libc.syscall(_SYS_ADD_RULE, ruleset_fd, ctypes.c_int(_RULE_PATH_BENEATH),
+                             ctypes.byref(rule), ctypes.c_uint32(0)), f"landlock_add_rule({path})")
+    finally:
+        os.close(pfd)
+
+
+def kernel_rules(scratch):
+    """The Landlock rules of a student's kernel whose only writable folder is `scratch`."""
+    import importlib.util
+    rotlib_dir = importlib.util.find_spec("rotlib").submodule_search_locations[0]
+    prefixes = {sys.prefix, sys.base_prefix, os.path.dirname(os.path.realpath(sys.executable))}
+    system = ["/usr", "/bin", "/sbin", "/lib", "/lib32", "/lib64", "/opt"]
+    rules = [(p, "rx") for p in sorted(prefixes) + system]
+    rules += [(p, "r") for p in ["/etc", "/proc", "/sys", "/dev/urandom", "/dev/random",
+                                 "/dev/zero", rotlib_dir]]
+    rules += [(p, "rw") for p in ["/dev/null", "/dev/shm", scratch]]
+    return rules
+
+
+def kernel_main(argv=None):
+    """Kernelspec entry point: ``python -m rotlib.course.sandbox SCRATCH -f CONNECTION_FILE``.
+
+    Confines the process to `SCRATCH` with :func:`restrict` (unconfined with a note on stderr
+    if Landlock is missing), then runs ipykernel in this same process.
+    """
+    argv = sys.argv[1:] if argv is None else argv
+    scratch, kernel_args = os.path.realpath(argv[0]), argv[1:]
+    try:
+        restrict(kernel_rules(scratch))
+    except OSError as exc:
+        print(f"rotlib sandbox: running unconfined ({exc})", file=sys.stderr)
+    os.chdir(scratch)
+    sys.argv = ["ipykernel_launcher"] + kernel_args
+    from ipykernel import kernelapp
+    kernelapp.launch_new_instance()
+
+
+def become_subreaper():
+    """Make orphaned descendants of this process re-parent to it (so they can be found)."""
+    if sys.platform.startswith("linux"):
+        _libc.prctl(_PR_SET_CHILD_SUBREAPER, 1, 0, 0, 0)
+
+
+def _parents():
+    """Map pid -> parent pid of every process visible in /proc."""
+    parents = {}
+    for name in os.listdir("/proc"):
+        if name.isdigit():
+            try:
+                with open(f"/proc/{name}/stat", "rb") as f:
+                    stat = f.read()
+            except OSError:
+                continue
+            # the command name is in parentheses and may contain spaces: split after it
+            parents[int(name)] = int(stat[stat.rindex(b")") + 2:].split()[1])
+    return parents
+
+
+def descendants(pid):
+    """Every process below `pid` in the process tree (children, grandchildren, ...)."""
+    parents, found, frontier = _parents(), [], {pid}
+    while frontier:
+        children = [p for p, pp in parents.items() if pp in frontier and p not in found]
+        found += children
+        frontier = set(children)
+    return found
+
+
+def kill_tree(pid, include_self=True, reap=True):
+    """SIGKILL `pid` (unless `include_self` is False) and all its descendants, repeatedly.
+
+    Repeats until none is left, so that a fork bomb racing the kill is caught too. With
+    `reap`, this process collects its exited children (right for a child subreaper,
+    :func:`become_subreaper`; wrong where other code waits for its own children).
+    """
+    for _ in range(50):
+        victims = descendants(pid) + ([pid] if include_self else [])
+        alive = [p for p in victims if _is_alive(p)]
+        if not alive:
+            return
+        for p in alive:
+            try:
+                os.kill(p, signal.SIGKILL)
+            except OSError:
+                pass
+        if reap:
+            _reap()
+        time.sleep(0.01)
+
+
+def is_alive(pid):
+    """True if `pid` runs and is not a zombie."""
+    return _is_alive(pid)
+
+
+def _is_alive(pid):
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as f:
+            stat = f.read()
+    except OSError:
+        return False
+    return stat[stat.rindex(b")") + 2:][:1] not in (b"Z", b"X")
+
+
+def _reap():
+    """Collect every exited child of this process without blocking."""
+    while True:
+        try:
+            pid, _ = os.waitpid(-1, os.WNOHANG)
+        except ChildProcessError:
+            return
+        if pid == 0:
+            return
+
+
+if __name__ == "__main__":
+    kernel_main()
