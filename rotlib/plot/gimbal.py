@@ -152,7 +152,10 @@ def plot_gimbal_lock(pairs=((60, 0), (30, 30), (0, 60)), thetas=(0, 45), convent
     pairs, thetas = list(pairs), list(thetas)
     if not pairs or not thetas:
         raise ValueError("need at least one (phi, psi) pair and one theta")
-    fig = plt.figure(figsize=(3.4 * len(pairs), 3.4 * len(thetas) + 0.6), layout="constrained")
+    # fixed margins, not a layout engine: a layout pass would draw every 3D panel twice
+    fig = plt.figure(figsize=(3.4 * len(pairs), 3.4 * len(thetas) + 0.7))
+    fig.subplots_adjust(left=0.02, right=0.96, bottom=0.7 / fig.get_figheight(), top=0.9,
+                        wspace=0.15, hspace=0.2)
     for r, theta in enumerate(thetas):
         for c, (phi, psi) in enumerate(pairs):
             ax = fig.add_subplot(len(thetas), len(pairs), r * len(pairs) + c + 1,
@@ -160,8 +163,7 @@ def plot_gimbal_lock(pairs=((60, 0), (30, 30), (0, 60)), thetas=(0, 45), convent
             new_axes3d(ax, limits=AXIS_REACH)
             draw_gimbal(ax, phi, theta, psi, convention=convention, degrees=degrees)
     handles, labels = fig.axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncol=min(len(labels), 6),
-               fontsize=8)
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 6), fontsize=8)
     fig.suptitle(f"{convention.upper()}: the three rotation axes and the frame they produce")
     return fig
 
@@ -169,7 +171,7 @@ def plot_gimbal_lock(pairs=((60, 0), (30, 30), (0, 60)), thetas=(0, 45), convent
 def _explorer_plot(convention):
     """The function the sliders call: one fresh figure per slider move."""
     def show(phi, theta, psi):
-        fig = plt.figure(figsize=(6, 5.6), layout="constrained")
+        fig = plt.figure(figsize=(6, 5.6))
         ax = new_axes3d(fig.add_subplot(projection="3d"), limits=AXIS_REACH)
         draw_gimbal(ax, phi, theta, psi, convention=convention, degrees=True)
         ax.legend(loc="lower left", fontsize=8)
