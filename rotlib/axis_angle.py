@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ._backend import SCALAR, VECTOR, matrix_from_angles
+from ._backend import SCALAR, VECTOR, is_scalar, matrix_from_angles
 from .so3 import DEFAULT_TOL, apply_to_rotations
 
 _DEFAULT_AXIS = (0.0, 0.0, 1.0)   # θ = 0: the axis is undefined; this is the convention
@@ -86,7 +86,9 @@ def axis_angle_to_matrix(k, theta, degrees=False):
     ...             rl.axis_angle_to_matrix([-1, -1, 0], -0.4))   # R_{k,θ} = R_{-k,-θ}
     True
     """
-    return matrix_from_angles(_rodrigues, theta, *_unit_axis(k), degrees=degrees)
+    if degrees:                        # only theta: the axis components are not angles
+        theta = math.radians(theta) if is_scalar(theta) else np.deg2rad(theta)
+    return matrix_from_angles(_rodrigues, theta, *_unit_axis(k))
 
 
 def _axis_angle(r, m):
