@@ -11,8 +11,6 @@ import os
 import pytest
 from hypothesis import HealthCheck, settings
 
-from strategies import sample_sets
-
 _CI = bool(os.environ.get("CI"))
 
 settings.register_profile(
@@ -21,9 +19,14 @@ settings.register_profile(
     max_examples=40,
     derandomize=_CI,
     database=None if _CI else settings.default.database,
-    suppress_health_check=[HealthCheck.too_slow],
+    # the Euler laws are one set of test methods run by two classes (ZYZ and RPY); their
+    # strategies do not depend on the class, which is what this health check guards against
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.differing_executors],
 )
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "rotlib"))
+
+# after the profile is loaded: the strategies module decorates tests with @settings
+from strategies import sample_sets  # noqa: E402
 
 
 @pytest.fixture(scope="session")

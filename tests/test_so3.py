@@ -1,0 +1,199 @@
+"""SO(3): is_rotation, nearest_rotation, NotARotationError and the checks on matrix inputs.
+
+Every function that takes a rotation matrix (the three inverse maps) checks shape, finiteness,
+orthonormality and det = +1, and says which property failed and by how much.
+"""
+
+import re
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import rotlib as rl
+from strategies import any_rotation, cube_rotations, frobenius, ref_rot, rotation_batches
+
+pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
+
+INVERSES = {
+    "zyz": rl.matrix_to_zyz,
+    "rpy": rl.matrix_to_rpy,
+    "axis-angle": rl.matrix_to_axis_angle,
+}
+E = np.eye(3)
+R0 = ref_rot("x", 0.3) @ ref_rot("z", 1.1)
+
+
+def numbers_in(message):
+    """Every decimal number written in a message, as floats."""
+    return [float(x) for x in re.findall(r"[-+]?\d*\.?\d+(?:[eE][-+]?\d+)?", message)]
+
+
+def assert_names_size(message, size):
+    """The message states `size` (to two significant digits, in any format)."""
+    assert any(abs(x - size) <= 0.06 * abs(size) + 1e-300 for x in numbers_in(message)), (
+        f"message {message!r} does not state the size {size:.3g}")
+
+
+# --- NotARotationError ----------------------------------------------------------------------
+
+def test_not_a_rotation_error_is_a_value_error():
+    assert issubclass(rl.NotARotationError, ValueError)
+    assert rl.NotARotationError is not ValueError
+
+
+# --- is_rotation ----------------------------------------------------------------------------
+
+@given(R=any_rotation)
+def test_is_rotation_accepts_every_set(R):
+    assert rl.is_rotation(R)
+
+
+def test_is_rotation_accepts_exact_cube_rotations():
+    assert all(rl.is_rotation(R) for R in cube_rotations())
+
+
+@pytest.mark.parametrize("name, M", [
+    ("reflection", np.diag([1.0, 1.0, -1.0])),
+    ("reflected rotation", -R0),
+    ("scaled", 1.1 * R0),
+    ("sheared", R0 + 0.2 * np.outer(E[0], E[1])),
+    ("zero", np.zeros((3, 3))),
+    ("nan", np.where(E == 1, np.nan, 0.0)),
+    ("one nan entry", np.where(np.eye(3, k=1) == 1, np.nan, R0)),
+    ("inf", np.full((3, 3), np.inf)),
+    ("-inf entry", np.where(np.eye(3, k=-1) == 1, -np.inf, E)),
+])
+def test_is_rotation_says_false_never_raises(name, M):
+    result = rl.is_rotation(M)
+    assert isinstance(result, (bool, np.bool_))
+    assert not result
+
+
+def test_is_rotation_tolerance():
+    noisy = R0 + 1e-6 * np.outer(E[0], E[2])
+    assert rl.is_rotation(noisy, tol=1e-5)
+    assert not rl.is_rotation(noisy, tol=1e-7)
+    assert rl.is_rotation(R0 + 1e-11)          # default tol 1e-9
+    assert not rl.is_rotation(R0 + 1e-7)
+
+
+def test_is_rotation_batch():
+    batch = np.stack([E, 2 * E, -E, R0, np.full((3, 3), np.nan)]).reshape(5, 3, 3)
+    result = rl.is_rotation(batch)
+    assert result.shape == (5,) and result.dtype == bool
+    assert result.tolist() == [True, False, False, True, False]
+    assert rl.is_rotation(batch.reshape(5, 1, 3, 3)).shape == (5, 1)
+
+
+def test_is_rotation_accepts_lists_and_integers():
+    assert rl.is_rotation([[1, 0, 0], [0, 0, -1], [0, 1, 0]])
+    assert not rl.is_rotation(np.diag([1, 1, -1]))
+
+
+# --- nearest_rotation -----------------------------------------------------------------------
+
+@given(R=any_rotation)
+def test_nearest_rotation_of_a_rotation_is_itself(R):
+    assert frobenius(rl.nearest_rotation(R), R) <= 1e-14
+
+
+@given(R=any_rotation, noise=st.lists(st.floats(-0.1, 0.1), min_size=9, max_size=9))
+def test_nearest_rotation_is_a_rotation_and_nearest(R, noise):
+    M = R + np.reshape(noise, (3, 3))
+    Q = rl.nearest_rotation(M)
+    assert rl.is_rotation(Q, tol=1e-12)
+    # no worse than the rotation the noise was added to (optimality, not a tautology)
+    assert frobenius(M, Q) <= frobenius(M, R) + 1e-14
+
+
+def test_nearest_rotation_fixes_the_determinant():
+    # diag(3, 2, -1): the nearest rotation flips the smallest singular direction
+    np.testing.assert_allclose(rl.nearest_rotation(np.diag([3.0, 2.0, -1.0])), E, atol=1e-15)
+    np.testing.assert_allclose(rl.nearest_rotation(2.5 * R0), R0, atol=1e-15)
+
+
+@given(batch=rotation_batches((2, 3)))
+def test_nearest_rotation_batch(batch):
+    M = 1.5 * batch
+    Q = rl.nearest_rotation(M)
+    assert Q.shape == (2, 3, 3, 3)
+    assert frobenius(Q, batch).max() <= 1e-14
+
+
+# --- checks on matrix inputs ----------------------------------------------------------------
+
+@pytest.fixture(params=list(INVERSES), ids=list(INVERSES))
+def inverse(request):
+    return INVERSES[request.param]
+
+
+@pytest.mark.parametrize("shape", [(3,), (2, 2), (3, 4), (4, 3), (9,), (5, 3), (3, 3, 2), ()])
+def test_wrong_shape(inverse, shape):
+    with pytest.raises(rl.NotARotationError, match="(?i)shape"):
+        inverse(np.ones(shape))
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite(inverse, bad):
+    M = R0.copy()
+    M[1, 2] = bad
+    with pytest.raises(rl.NotARotationError, match="(?i)finite|nan|inf"):
+        inverse(M)
+    batch = np.stack([E, M, E])
+    with pytest.raises(rl.NotARotationError, match="(?i)finite|nan|inf"):
+        inverse(batch)
+
+
+@pytest.mark.parametrize("M", [
+    R0 + 0.2 * np.outer(E[0], E[1]),
+    1.1 * E,
+    R0 + 1e-6,
+    np.array([[1.0, 0.3, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]),
+], ids=["sheared", "scaled", "noisy", "text-like"])
+def test_non_orthonormal_names_property_and_size(inverse, M):
+    size = np.abs(M.T @ M - E).max()
+    with pytest.raises(rl.NotARotationError, match="(?i)orthonormal") as info:
+        inverse(M)
+    assert_names_size(str(info.value), size)
+
+
+def test_example_message_from_the_contract(inverse):
+    # max |R^T R - I| = 0.21 exactly as in DESIGN.md's example message
+    M = np.array([[1.0, 0.0, 0.0], [0.0, np.sqrt(1.21), 0.0], [0.0, 0.0, 1.0]])
+    with pytest.raises(rl.NotARotationError, match="(?i)orthonormal") as info:
+        inverse(M)
+    assert "0.21" in str(info.value)
+
+
+@pytest.mark.parametrize("M", [np.diag([1.0, 1.0, -1.0]), -R0, -E, R0 @ np.diag([-1, 1, 1])])
+def test_reflection_names_determinant(inverse, M):
+    with pytest.raises(rl.NotARotationError, match="(?i)det") as info:
+        inverse(M)
+    assert_names_size(str(info.value), -1.0)
+
+
+def test_one_bad_matrix_in_a_batch(inverse):
+    batch = np.stack([E, R0, np.diag([1.0, -1.0, 1.0]), E])
+    with pytest.raises(rl.NotARotationError):
+        inverse(batch)
+
+
+def as_arrays(result):
+    """The parts of an inverse map's result ((k, theta) or one array) as arrays."""
+    return [np.asarray(part) for part in (result if isinstance(result, tuple) else (result,))]
+
+
+def test_lists_and_integer_arrays_accepted(inverse):
+    quarter = [[0, -1, 0], [1, 0, 0], [0, 0, 1]]          # R_{z, pi/2}, exact
+    expected = as_arrays(inverse(np.array(quarter, dtype=float)))
+    for given_as in (quarter, np.array(quarter, dtype=np.int64)):
+        for got, want in zip(as_arrays(inverse(given_as)), expected):
+            np.testing.assert_array_equal(got, want)
+    batch = as_arrays(inverse(np.array([quarter, quarter], dtype=np.int32)))
+    assert batch[0].shape[0] == 2
+
+
+def test_noise_within_tol_is_accepted(inverse):
+    inverse(R0 + 1e-11)
