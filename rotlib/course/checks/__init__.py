@@ -1,0 +1,62 @@
+"""Self-checks for the exercise sets, and the same checks as the grader runs them.
+
+In a student's notebook (the learner's side), a CHECK cell calls one checker::
+
+    check_angles(angles_a, R=rl.rotx(0.5) @ rl.roty(-1.2), convention="zyz", branch=1)
+
+The first argument is the answer (a value, or a function for a function part); the keyword
+arguments are the problem data, never the expected value. The call prints one feedback line
+(``✔ Correct.`` or ``✘ <what is wrong> Hint: <hint>``), names the classic mistake it
+recognises, never shows the expected answer, and never raises. Tolerance: matrices agree
+entry-wise within ``MATRIX_TOL`` (1e-6). A function part is tried on built-in public inputs
+(singular ones included); the grader uses the instructor's hidden inputs instead.
+
+The grader's side (pure, no kernel needed)::
+
+    plan = plan_check(check_cell_source)      # ast only, ValueError if malformed
+    plan.part, plan.points, plan.checker, plan.answer_expr, plan.forbid, plan.is_function
+    code = plan.emit_code(hidden_source, marker)
+        # run in the student's kernel: prints ONE line marker + JSON of the student's values
+        # (a function is called on each hidden input, each call caught and time-limited).
+    verdict = plan.judge(emitted_json_or_None, hidden_source, student_source=None)
+        # in the grader: decodes the values, recomputes inputs and expected results, and
+        # calls the same diagnosis as the self-check. Verdict(score in [0, 1], message, mistake)
+    forbidden_uses(source, forbid) -> list[str]
+
+Both paths share the code: in the kernel a checker collects the values exactly as the probe
+does (``_collect``), encodes them to JSON, and judges them like ``plan.judge``.
+
+Mistake codes (``Verdict.mistake``): see ``MISTAKES`` (e.g. ``pre_post_swapped``,
+``transpose``, ``degrees_for_radians``, ``atan2_swapped``, ``other_branch``,
+``singular_unhandled``, ``roll_yaw_swapped``, ``forbidden``, ``not_answered``).
+"""
+import hashlib
+import math
+
+from ._core import CHECKERS, MATRIX_TOL, MISTAKES, Verdict
+from .angles import (diagnose_angles as check_angles, diagnose_axis_angle as check_axis_angle,
+                     diagnose_inverse_function as check_inverse_function,
+                     diagnose_rotation_angle as check_rotation_angle)
+from .forbid import forbidden_uses
+from .matrices import (diagnose_compose_function as check_compose_function,
+                       diagnose_determinant as check_determinant,
+                       diagnose_is_rotation_function as check_is_rotation_function,
+                       diagnose_matrix as check_matrix,
+                       diagnose_nearest_rotation as check_nearest_rotation)
+from .plan import CheckPlan, plan_check
+
+__all__ = ["check_angles", "check_axis_angle", "check_compose_function", "check_determinant",
+           "check_inverse_function", "check_is_rotation_function", "check_matrix",
+           "check_nearest_rotation", "check_rotation_angle", "plan_check", "CheckPlan",
+           "Verdict", "forbidden_uses", "student_params", "CHECKERS", "MISTAKES", "MATRIX_TOL"]
+
+
+def student_params(student_id, n=3, low=-math.pi, high=math.pi):
+    """``n`` angles in [low, high) drawn from ``student_id``: room for per-student numbers.
+
+    Not used by the sets yet; a later checker may take ``params=student_params(...)`` so that
+    the grader recomputes each student's reference from the id.
+    """
+    digest = hashlib.sha256(str(student_id).encode()).digest()
+    return [low + (high - low) * int.from_bytes(digest[4 * i:4 * i + 4], "big") / 2**32
+            for i in range(n)]

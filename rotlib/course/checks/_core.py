@@ -1,0 +1,196 @@
+"""Verdicts, decoding of collected values, the mistake catalogue and the checker registry."""
+import json
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _collect
+
+MATRIX_TOL = 1e-6
+"""Largest entry-wise difference accepted between two matrices: loose enough for a student's
+float arithmetic (and 4-digit constants typed by hand fail, on purpose), tight enough that
+every classic mistake (a wrong sign, a swapped factor, 1 degree off) is far outside it."""
+
+SIGN_TOL = 1e-9
+"""Slack on the sign of sin(theta) / cos(theta) when a branch is asked."""
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """The outcome of one check: ``score`` in [0, 1], one feedback line, a mistake code."""
+    score: float
+    message: str
+    mistake: str | None = None
+
+
+class Raised:
+    """An exception raised by the student's code, as reported by the collector."""
+
+    def __init__(self, text):
+        self.text = text
+
+    def __repr__(self):
+        return f"Raised({self.text!r})"
+
+
+class Unsupported:
+    """A value the collector could not turn into numbers (its type name)."""
+
+    def __init__(self, name):
+        self.name = name
+
+
+# code: (what is wrong, hint). The sentences never contain a number of the expected answer.
+MISTAKES = {
+    "not_answered": ("Not answered yet.",
+                     "replace the placeholder by your answer, run that cell, then this one."),
+    "not_evaluated": ("Your answer could not be evaluated ({detail}).",
+                      "run your answer cell first and read its error message."),
+    "wrong_shape": ("Your answer does not have the expected form ({detail}).",
+                    "read the question again for the shape of the answer."),
+    "not_finite": ("Your answer contains NaN or infinity.",
+                   "look for a division by zero or an arccos/arcsin outside [-1, 1]."),
+    "not_a_rotation": ("Your matrix is not a rotation matrix ({detail}).",
+                       "each factor must be a basic rotation; check for a typo in an entry."),
+    "pre_post_swapped": ("You {detail}.",
+                         "a rotation about a FIXED axis pre-multiplies (R = R_new R), one about "
+                         "the CURRENT axis post-multiplies (R = R R_new)."),
+    "transpose": ("Your answer is the inverse rotation (the transpose): {detail}.",
+                  "R^T undoes R; check which of the two the question asks for."),
+    "degrees_for_radians": ("Your answer is in degrees where radians were asked ({detail}).",
+                            "use np.radians / np.deg2rad, or pass degrees=True where allowed."),
+    "radians_for_degrees": ("Your answer is in radians where degrees were asked.",
+                            "convert with np.degrees."),
+    "atan2_swapped": ("Your angles look like Atan2 with its arguments swapped: the text's "
+                      "Atan2(x, y) is numpy's arctan2(y, x).",
+                      "an angle a computed this way comes out as pi/2 - a."),
+    "other_branch": ("Your angles are a valid solution, but on the other branch ({detail}).",
+                     "pick the sign of the square root that puts theta in the asked range."),
+    "singular_unhandled": ("Your answer fails in the singular case ({detail}).",
+                           "there the general formulas divide 0 by 0 or lose their accuracy: "
+                           "treat that case separately, as the text does."),
+    "roll_yaw_swapped": ("You swapped roll and yaw: the text names (phi, theta, psi) = "
+                         "(roll about z0, pitch about y0, yaw about x0).",
+                         "R = Rz(phi) Ry(theta) Rx(psi); return them in that order."),
+    "phi_psi_swapped": ("You swapped phi and psi.",
+                        "R = Rz(phi) Ry(theta) Rz(psi): phi is the first rotation about z."),
+    "axis_not_unit": ("Your axis k is not a unit vector.", "divide k by its norm."),
+    "axis_not_normalized": ("Your matrix uses the axis without normalizing it first.",
+                            "the formula for R_k,theta assumes |k| = 1: use k / |k|."),
+    "not_nearest": ("Your matrix is a rotation, but not the one closest to M.",
+                    "the closest rotation comes from the SVD M = U S V^T: U V^T "
+                    "(with a sign fix if det < 0)."),
+    "det_not_checked": ("Your function accepts reflections (det = -1) as rotations.",
+                        "an orthonormal matrix is a rotation only if det R = +1."),
+    "orthonormality_not_checked": ("Your function accepts matrices that are not orthonormal.",
+                                   "check R^T R = I (within a tolerance), not only det R."),
+    "too_strict": ("Your function rejects true rotations that carry rounding errors.",
+                   "compare with a tolerance (np.allclose), never with ==."),
+    "nan_unhandled": ("Your function does not answer False for a matrix containing NaN.",
+                      "np.allclose is False for NaN; make sure nothing raises."),
+    "forbidden": ("Your code uses {detail}, which this exercise asks you not to call.",
+                  "write the computation yourself with numpy."),
+    "raised": ("Your function raised an error on some inputs ({detail}).",
+               "test it on a few matrices of your own, singular ones included."),
+    "timeout": ("Your function took too long on some inputs.",
+                "look for a loop that never ends."),
+    "wrong": ("This is not the right answer yet.", "{detail}"),
+}
+
+
+def correct(detail=""):
+    """Full marks, with an optional remark (never the expected value)."""
+    return Verdict(1.0, f"✔ Correct.{' ' + detail if detail else ''}", None)
+
+
+def wrong(code, detail="", score=0.0):
+    """A verdict naming the mistake ``code`` of ``MISTAKES``."""
+    what, hint = MISTAKES[code]
+    what, hint = what.format(detail=detail), hint.format(detail=detail)
+    return Verdict(score, f"✘ {what} Hint: {hint}", code)
+
+
+def decode(data):
+    """Inverse of the collector's encoding: JSON data to floats, lists, ``Raised``..."""
+    if isinstance(data, list):
+        return [decode(v) for v in data]
+    if isinstance(data, dict):
+        if "error" in data:
+            return Raised(str(data["error"]))
+        if "$f" in data:
+            return float(data["$f"])
+        if "$c" in data:
+            re, im = (decode(v) for v in data["$c"])
+            return complex(re, im)
+        return Unsupported(str(data.get("$type", "unknown")))
+    return data
+
+
+def parse_emitted(emitted_json):
+    """The decoded payload of one emitted line (``None`` when absent or unreadable)."""
+    if emitted_json is None:
+        return None
+    try:
+        data = json.loads(emitted_json)
+    except ValueError:
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def as_array(value, shape, what):
+    """``(array, None)`` if ``value`` is numbers of ``shape``, else ``(None, verdict)``."""
+    if value is None:
+        return None, wrong("not_answered")
+    if isinstance(value, Raised):
+        return None, wrong("not_evaluated", value.text)
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return None, wrong("wrong_shape", f"expected {what}")
+    if arr.shape != shape:
+        return None, wrong("wrong_shape", f"expected {what}, got shape {arr.shape}")
+    return arr, None
+
+
+def close(a, b, tol=MATRIX_TOL):
+    """Entry-wise closeness of two arrays (False if either holds NaN)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return a.shape == b.shape and bool(np.all(np.abs(a - b) <= tol))
+
+
+def rotation_defect(R):
+    """The first failing property of a candidate rotation, or ``None`` if it is one."""
+    gram = np.max(np.abs(R.T @ R - np.eye(3)))
+    if gram > MATRIX_TOL:
+        return f"R^T R differs from I by {gram:.2g}"
+    if np.linalg.det(R) < 0:
+        return "det R = -1: a reflection"
+    return None
+
+
+def wrap(angle):
+    """An angle in (-pi, pi]: compare angles 2 pi apart as equal."""
+    return math.pi - (math.pi - angle) % (2 * math.pi)
+
+
+CHECKERS = {}
+"""name -> Checker: every function usable in a CHECK cell."""
+
+
+def register(checker):
+    """Add ``checker`` to the registry and return it."""
+    CHECKERS[checker.name] = checker
+    return checker
+
+
+def as_json(data):
+    """The collector's dict as the JSON text the kernel would print."""
+    return json.dumps(data, allow_nan=False)
+
+
+def collect_and_judge(checker, answer, problem):
+    """The self-check in the kernel: collect like the probe, then judge like the grader."""
+    data = _collect._rotlib_collect(lambda: answer, "self-check",
+                                    **checker.collect_args(problem, None))
+    return checker.judge(as_json(data), None, problem)

@@ -1,0 +1,178 @@
+"""The two kinds of checker: a value part and a function part (tested on hidden inputs)."""
+import inspect
+import math
+from collections import Counter
+
+import numpy as np
+
+from ._core import (Raised, Verdict, collect_and_judge, correct, decode, parse_emitted,
+                    register, wrong)
+from .forbid import forbidden_uses
+
+NOT_EVALUATED = Verdict(0.0, "✘ Your answer could not be evaluated: nothing was reported "
+                             "(did an earlier cell fail or hang?).", "not_evaluated")
+
+
+def eval_hidden(hidden_source):
+    """The inputs that the instructor's HIDDEN cell assigns to ``HIDDEN``."""
+    import rotlib as rl
+    ns = {"np": np, "rl": rl, "pi": math.pi, "nan": math.nan, "inf": math.inf}
+    exec(hidden_source, ns)  # trusted: the instructor's own source
+    return list(ns["HIDDEN"])
+
+
+def literal(value):
+    """Python source that rebuilds ``value`` exactly (arrays, lists, tuples, floats)."""
+    if isinstance(value, np.ndarray):
+        return f"np.array({literal(value.tolist())})"
+    if isinstance(value, (list, tuple)):
+        items = ", ".join(literal(v) for v in value)
+        return f"({items},)" if isinstance(value, tuple) else f"[{items}]"
+    return repr(float(value)) if isinstance(value, float) else repr(value)
+
+
+class ValueChecker:
+    """A part whose answer is a value (number, matrix, angles); ``diagnose(value, **problem)``."""
+    is_function = False
+
+    def __init__(self, diagnose, name=None):
+        self.diagnose = diagnose
+        self.name = name or diagnose.__name__.replace("diagnose_", "check_")
+        self.__doc__ = diagnose.__doc__
+
+    def collect_args(self, problem, hidden_source):
+        """Keyword arguments of the collector: a value needs none."""
+        return {}
+
+    def judge(self, emitted_json, hidden_source, problem):
+        """Verdict on the emitted JSON (``None``: nothing was emitted)."""
+        data = parse_emitted(emitted_json)
+        if data is None or "value" not in data:
+            return NOT_EVALUATED
+        return self.diagnose(decode(data["value"]), **problem)
+
+    def __call__(self, answer, **problem):
+        """The self-check: print one feedback line, never raise."""
+        problem.pop("forbid", None)   # a value part's forbidden names are the grader's job
+        _report(self, answer, problem)
+
+
+class FunctionChecker(ValueChecker):
+    """A part whose answer is a function, called on inputs the student does not see.
+
+    ``diagnose_case(output, x, kwargs, **problem)`` judges one call; ``public_inputs(**problem)``
+    are the self-check's inputs; ``call_kwargs(**problem)`` the keyword sets each input is
+    called with (``handles_errors``: ``diagnose_case`` judges exceptions itself);
+    ``is_singular(x, **problem)`` marks the singular inputs, described by
+    ``singular_text(**problem)``; ``unpack``: call ``f(*x)``.
+    """
+    is_function = True
+
+    def __init__(self, diagnose_case, public_inputs, is_singular, singular_text,
+                 call_kwargs=lambda **p: [{}], unpack=False, handles_errors=False, name=None):
+        super().__init__(diagnose_case, name)
+        self.handles_errors = handles_errors
+        self.public_inputs, self.is_singular = public_inputs, is_singular
+        self.singular_text, self.call_kwargs, self.unpack = singular_text, call_kwargs, unpack
+
+    def inputs(self, hidden_source, problem):
+        """The hidden inputs if given, else the public (self-check) ones."""
+        return eval_hidden(hidden_source) if hidden_source else self.public_inputs(**problem)
+
+    def hidden_source(self, hidden_source, problem):
+        """The HIDDEN cell to send to the kernel (the public inputs as a literal if none)."""
+        return hidden_source or f"HIDDEN = {literal(self.public_inputs(**problem))}\n"
+
+    def collect_args(self, problem, hidden_source):
+        """Inputs, keyword sets and unpacking for the collector."""
+        return {"inputs": self.inputs(hidden_source, problem),
+                "call_kwargs": self.call_kwargs(**problem), "unpack": self.unpack}
+
+    def judge(self, emitted_json, hidden_source, problem):
+        """Verdict on the function's emitted outputs: the fraction of cases that pass."""
+        data = parse_emitted(emitted_json)
+        if data is None:
+            return NOT_EVALUATED
+        if "outputs" not in data:
+            value = decode(data.get("value"))
+            if value is None or isinstance(value, Raised):
+                return self.diagnose(value, None, {}, **problem)
+            return wrong("wrong_shape", "expected a function")
+        cases = [(x, kw) for x in self.inputs(hidden_source, problem)
+                 for kw in self.call_kwargs(**problem)]
+        outputs = decode(data["outputs"])
+        if len(outputs) != len(cases):
+            return NOT_EVALUATED
+        if all(out is None for out in outputs):
+            return wrong("not_answered", "")
+        verdicts = [self._case(out, x, kw, problem) for out, (x, kw) in zip(outputs, cases)]
+        singular = [self.is_singular(x, **problem) for x, _ in cases]
+        return self._aggregate(verdicts, singular, self.singular_text(**problem))
+
+    def _case(self, output, x, kw, problem):
+        """The verdict on one call: an exception is a mistake of its own."""
+        if isinstance(output, Raised) and not self.handles_errors:
+            timeout = output.text.startswith("TimeoutError")
+            return wrong("timeout") if timeout else wrong("raised", output.text)
+        return self.diagnose(output, x, kw, **problem)
+
+    def _aggregate(self, verdicts, singular, singular_text):
+        """One verdict for all cases: score = fraction passed, the dominant mistake named."""
+        n_ok = sum(v.score == 1.0 for v in verdicts)
+        score, head = n_ok / len(verdicts), f"{n_ok} of {len(verdicts)} test cases pass"
+        if n_ok == len(verdicts):
+            return correct(f"All {len(verdicts)} test cases pass"
+                           + (", singular ones included." if any(singular) else "."))
+        failed = [(v, s) for v, s in zip(verdicts, singular) if v.score < 1.0]
+        if all(s for _, s in failed) and n_ok:
+            verdict = wrong("singular_unhandled", singular_text)
+        else:
+            counts = Counter(v.mistake for v, _ in failed)
+            code = max(counts, key=lambda c: (counts[c] - 0.5 * (c == "wrong"), c))
+            verdict = next(v for v, _ in failed if v.mistake == code)
+        return Verdict(score, f"✘ {head}. {verdict.message[2:]}", verdict.mistake)
+
+    def __call__(self, answer, **problem):
+        """The self-check of a function: forbidden calls first, then the public inputs."""
+        forbid = problem.pop("forbid", None)
+        used = forbidden_uses(function_sources(answer), forbid) if callable(answer) else []
+        if used:
+            print(wrong("forbidden", ", ".join(used)).message)
+            return
+        _report(self, answer, problem)
+
+
+def _report(checker, answer, problem):
+    """Print the verdict of the self-check; a bug in a checker must not reach the student."""
+    try:
+        verdict = collect_and_judge(checker, answer, problem)
+    except Exception as exc:  # pragma: no cover - a checker bug, reported, not raised
+        verdict = Verdict(0.0, f"✘ The check itself failed ({type(exc).__name__}); "
+                               "tell your teacher.", "checker_error")
+    print(verdict.message)
+
+
+def function_sources(fn, depth=2):
+    """Source of ``fn`` and of the notebook functions it calls by name (for forbidden uses)."""
+    try:
+        texts = [inspect.getsource(fn)]
+    except (OSError, TypeError):
+        return ""
+    if depth:
+        glob = getattr(fn, "__globals__", {})
+        for name in getattr(getattr(fn, "__code__", None), "co_names", ()):
+            helper = glob.get(name)
+            if inspect.isfunction(helper) and helper.__module__ == fn.__module__ \
+                    and helper is not fn:
+                texts.append(function_sources(helper, depth - 1))
+    return "\n".join(texts)
+
+
+def value_checker(diagnose):
+    """Decorator: register ``diagnose_x`` as the value checker ``check_x``."""
+    return register(ValueChecker(diagnose))
+
+
+def function_checker(**options):
+    """Decorator: register ``diagnose_x`` (one case) as the function checker ``check_x``."""
+    return lambda diagnose: register(FunctionChecker(diagnose, **options))

@@ -1,0 +1,139 @@
+"""The grader's side of a check: parse a CHECK cell, emit a probe, judge what it printed."""
+import ast
+import inspect
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _collect
+from ._core import CHECKERS, Verdict, wrong
+from .forbid import forbidden_uses
+
+SAFE_NAMES = {"np", "rl", "pi", "nan", "inf"}
+SAFE_NODES = (ast.Expression, ast.Constant, ast.Name, ast.Attribute, ast.Call, ast.keyword,
+              ast.BinOp, ast.UnaryOp, ast.List, ast.Tuple, ast.Dict, ast.Subscript, ast.Slice,
+              ast.Load, ast.operator, ast.unaryop)
+
+
+def _check_line(line):
+    """``(part, points)`` from a ``# CHECK <part> <points>`` line."""
+    from ..format import parse_role   # the one parser of role lines
+    role = parse_role(line)
+    if role is None or role.role != "CHECK":
+        raise ValueError(f"a check cell starts with '# CHECK <part> <points>', not {line!r}")
+    return role.part, role.points
+
+
+def _safe_source(node, source):
+    """The source text of a problem-data expression, refused unless plain data over np/rl."""
+    for sub in ast.walk(node):
+        bad = (not isinstance(sub, SAFE_NODES)
+               or (isinstance(sub, ast.Name) and sub.id not in SAFE_NAMES)
+               or (isinstance(sub, ast.Attribute) and sub.attr.startswith("_")))
+        if bad:
+            raise ValueError("problem data may use only literals, np, rl and pi: "
+                             f"{ast.get_source_segment(source, node)!r}")
+    return ast.get_source_segment(source, node)
+
+
+def _the_call(body, source):
+    """The single checker call of a check cell's code."""
+    if len(body) != 1 or not isinstance(body[0], ast.Expr) or not isinstance(body[0].value, ast.Call):
+        raise ValueError("a check cell holds exactly one call of a checker")
+    call = body[0].value
+    name = call.func.attr if isinstance(call.func, ast.Attribute) else getattr(call.func, "id", None)
+    if name not in CHECKERS:
+        raise ValueError(f"unknown checker {name!r}; known: {', '.join(sorted(CHECKERS))}")
+    if len(call.args) != 1 or any(k.arg is None for k in call.keywords):
+        raise ValueError("a checker takes the answer, then keyword arguments only")
+    answer = call.args[0]
+    if not isinstance(answer, (ast.Name, ast.Attribute)):
+        raise ValueError("the answer (first argument) must be a name")
+    return name, ast.get_source_segment(source, answer), call.keywords
+
+
+def plan_check(check_cell_source):
+    """Parse a CHECK cell (``ast``, no execution) into a :class:`CheckPlan`.
+
+    Raises
+    ------
+    ValueError
+        If the cell is not a ``# CHECK part points`` line followed by one checker call whose
+        first argument is a name and whose keyword arguments are plain problem data.
+    """
+    first, _, code = check_cell_source.partition("\n")
+    part, points = _check_line(first)
+    try:
+        tree = ast.parse(code)
+    except SyntaxError as exc:
+        raise ValueError(f"check cell of {part!r} does not parse: {exc}") from None
+    name, answer, keywords = _the_call(tree.body, code)
+    data = {k.arg: _safe_source(ast.Expression(k.value), code) for k in keywords}
+    forbid = ast.literal_eval(data.pop("forbid")) if "forbid" in data else ()
+    return CheckPlan(part, points, name, answer, tuple(sorted(data.items())), tuple(forbid))
+
+
+@dataclass(frozen=True)
+class CheckPlan:
+    """A parsed CHECK cell: which checker, on which answer, with which problem data."""
+    part: str
+    points: float
+    checker: str
+    answer_expr: str
+    problem_source: tuple     # ((name, source text), ...) of the problem data
+    forbid: tuple = ()
+
+    @property
+    def is_function(self):
+        """Is the answer a function tested on hidden inputs?"""
+        return CHECKERS[self.checker].is_function
+
+    @property
+    def problem(self):
+        """The problem data, evaluated here (trusted: it comes from the instructor's source)."""
+        import rotlib as rl
+        ns = {"np": np, "rl": rl, "pi": math.pi, "nan": math.nan, "inf": math.inf,
+              "__builtins__": {}}
+        return {name: eval(src, ns) for name, src in self.problem_source}  # noqa: S307
+
+    def emit_code(self, hidden_source, marker):
+        """Code for the student's kernel printing one line ``marker + JSON`` of the values.
+
+        For a function part the code carries the HIDDEN cell's source (the inputs, never
+        outputs); without one, the checker's public inputs as a literal.
+        """
+        checker, problem = CHECKERS[self.checker], self.problem
+        options = {"is_function": checker.is_function}
+        if checker.is_function:
+            options.update(hidden_source=checker.hidden_source(hidden_source, problem),
+                           call_kwargs=checker.call_kwargs(**problem), unpack=checker.unpack)
+        args = ", ".join(f"{k}={v!r}" for k, v in options.items())
+        return (f"# rotlib probe for part {self.part}\n"
+                "def __rotlib_probe(answer):\n"
+                "    ns = {}\n"
+                f"    exec({inspect.getsource(_collect)!r}, ns)\n"
+                f"    ns['_rotlib_emit'](answer, {marker!r}, {self.part!r}, {args})\n"
+                "try:\n"
+                f"    __rotlib_probe(lambda: ({self.answer_expr}))\n"
+                "except Exception as __rotlib_exc:\n"
+                f"    print({marker!r} + '{{\"part\": \"{self.part}\", \"value\": "
+                "{\"error\": \"probe failed\"}}')\n"
+                "finally:\n"
+                "    globals().pop('__rotlib_probe', None)\n")
+
+    def judge(self, emitted_json, hidden_source, student_source=None):
+        """The verdict, computed in the grader's process from the emitted values.
+
+        ``emitted_json`` is the text after the marker (``None``: nothing was emitted);
+        ``hidden_source`` the instructor's HIDDEN cell (or ``None``); ``student_source``, if
+        given, is scanned for this part's forbidden functions.
+        """
+        used = forbidden_uses(student_source, self.forbid) if student_source else []
+        if used:
+            return wrong("forbidden", ", ".join(used))
+        try:
+            return CHECKERS[self.checker].judge(emitted_json, hidden_source, self.problem)
+        except Exception as exc:  # a bug in a checker must not stop a class's grading
+            return Verdict(0.0, f"✘ The check could not be judged ({type(exc).__name__}).",
+                           "checker_error")

@@ -1,0 +1,87 @@
+"""Write the student notebooks exercises/release/NAME.ipynb from the instructor sources.
+
+For every ``exercises/source/NAME.ipynb``: solutions replaced by placeholders, HIDDEN cells
+dropped, outputs and execution counts cleared, notebook and cell metadata reduced to what the
+student and the grader need (``metadata.rotlib = {"set", "role", "part"}`` on answer and check
+cells), cell ids kept from the source. The output is a function of the source alone, so a
+rerun writes byte-identical files.
+"""
+import hashlib
+from pathlib import Path
+
+from .format import cell_role, load_source, strip_solution
+
+ROOT = Path(__file__).resolve().parents[2] / "exercises"
+KEPT_CELL_METADATA = ("tags",)
+NOTEBOOK_METADATA = {
+    "kernelspec": {"display_name": "Python 3 (ipykernel)", "language": "python",
+                   "name": "python3"},
+    "language_info": {"name": "python"},
+}
+
+
+def release_cell_id(set_name, index, cell):
+    """The release id of a source cell: its own id, or one derived from its place if none."""
+    if cell.get("id"):
+        return cell["id"]
+    return hashlib.sha1(f"{set_name}:{index}".encode()).hexdigest()[:12]
+
+
+def _release_cell(set_name, index, cell):
+    """The student's version of one source cell, or ``None`` if it is instructor-only."""
+    import nbformat
+    role = cell_role(cell)
+    if role and role.role == "HIDDEN":
+        return None
+    metadata = {k: cell.metadata[k] for k in KEPT_CELL_METADATA if k in cell.get("metadata", {})}
+    if cell.cell_type == "markdown":
+        new = nbformat.v4.new_markdown_cell(cell.source, metadata=metadata)
+    else:
+        source = strip_solution(cell.source) if role and role.role == "ANSWER" else cell.source
+        if role:
+            metadata["rotlib"] = {"set": set_name, "role": role.role, "part": role.part}
+        new = nbformat.v4.new_code_cell(source, metadata=metadata)
+    new["id"] = release_cell_id(set_name, index, cell)
+    return new
+
+
+def release_notebook(source_path):
+    """The release notebook of one source, as text (nbformat JSON, sorted keys)."""
+    import nbformat
+    exercise = load_source(source_path)   # validates the format
+    cells = [_release_cell(exercise.name, i, c) for i, c in enumerate(exercise.notebook.cells)]
+    nb = nbformat.v4.new_notebook(cells=[c for c in cells if c is not None],
+                                  metadata=NOTEBOOK_METADATA)
+    nb.nbformat, nb.nbformat_minor = 4, 5
+    nbformat.validate(nb)
+    return nbformat.writes(nb) + "\n"
+
+
+def release_all(root=ROOT, check=False):
+    """Write (or with ``check``, only compare) every release; return the stale names."""
+    stale = []
+    (root / "release").mkdir(exist_ok=True)
+    for source in sorted((root / "source").glob("*.ipynb")):
+        target = root / "release" / source.name
+        text = release_notebook(source)
+        if not target.exists() or target.read_text(encoding="utf-8") != text:
+            stale.append(source.stem)
+            if not check:
+                target.write_text(text, encoding="utf-8")
+    return stale
+
+
+def _run(args):
+    stale = release_all(Path(args.root), check=args.check)
+    verb = "out of date" if args.check else "written"
+    print(f"{len(stale)} release notebook(s) {verb}" + (f": {', '.join(stale)}" if stale else ""))
+    return 1 if (args.check and stale) else 0
+
+
+def add_arguments(parser):
+    """Options of ``python -m rotlib.course release``."""
+    parser.add_argument("--check", action="store_true",
+                        help="write nothing; exit 1 if exercises/release is out of date")
+    parser.add_argument("--root", default=str(ROOT),
+                        help="the exercises folder (with source/ and release/)")
+    parser.set_defaults(func=_run)
