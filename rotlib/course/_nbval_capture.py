@@ -62,9 +62,13 @@ def pytest_configure(config):
     if path is None:
         return
     with open(path, encoding="utf-8") as f:
-        _state = _State(json.load(f))
+        plan = json.load(f)
+    _state = _State(plan)
+    from jupyter_client.provisioning import local_provisioner
     from nbval import kernel, plugin
     kernel.RunningKernel._ensure_iopub_up = _ensure_iopub_up
+    if plan.get("fork_kernel"):
+        local_provisioner.launch_kernel = _launch_kernel
     _wrap(plugin.IPyNbFile, "setup", _file_setup)
     _wrap(plugin.IPyNbFile, "teardown", _file_teardown)
     _wrap(plugin.IPyNbCell, "runtest", _cell_runtest)
@@ -91,6 +95,11 @@ def _file_teardown(nbfile, original):
     _state.record(event="finished")
     sandbox.kill_tree(os.getpid(), include_self=False)
     os._exit(0)
+
+
+def _launch_kernel(cmd, env=None, cwd=None, **kwargs):
+    """jupyter_client's launcher, forking this (warm) process for the grader's kernel."""
+    return sandbox.fork_kernel(cmd, env if env is not None else dict(os.environ), cwd)
 
 
 def _ensure_iopub_up(running_kernel):

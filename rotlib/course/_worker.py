@@ -14,6 +14,7 @@ import select
 import signal
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 
@@ -33,6 +34,7 @@ def _run_child(job):
         sys.stderr = sys.stdout
         os.environ.clear()
         os.environ.update(job["env"])
+        tempfile.tempdir = None  # forget the worker's cached temp folder: use the job's TMPDIR
         signal.signal(signal.SIGINT, signal.SIG_DFL)
         import pytest
         code = int(pytest.main(job["args"]))
@@ -73,6 +75,12 @@ def serve():
     import nbformat  # noqa: F401
     import jupyter_client.manager  # noqa: F401
     from . import _nbval_capture  # noqa: F401
+    import ipykernel.kernelapp  # noqa: F401 -- for the kernels forked from pytest
+    import numpy  # noqa: F401
+    try:
+        import rotlib  # noqa: F401
+    except Exception:  # noqa: BLE001 -- a broken rotlib is the student's kernel's problem
+        pass
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the grader's to handle
     sandbox.become_subreaper()
     out = sys.stdout

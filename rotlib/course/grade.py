@@ -17,7 +17,6 @@ import json
 import os
 import queue
 import secrets
-import shutil
 import statistics
 import sys
 import tempfile
@@ -77,8 +76,9 @@ class UsageError(Exception):
 class Options:
     """Timeouts of a run (part of every result's key: changing them regrades)."""
 
-    def __init__(self, cell_timeout=CELL_TIMEOUT, timeout=NOTEBOOK_TIMEOUT):
+    def __init__(self, cell_timeout=CELL_TIMEOUT, timeout=NOTEBOOK_TIMEOUT, fork_kernel=True):
         self.cell_timeout, self.timeout = float(cell_timeout), float(timeout)
+        self.fork_kernel = fork_kernel
 
     def key(self):
         return f"cell={self.cell_timeout:g};nb={self.timeout:g}"
@@ -162,7 +162,7 @@ def _execute(graded, root, options, worker):
     results = root / "results.jsonl"
     (root / "plan.json").write_text(json.dumps(
         {"results": str(results), "cell_timeout": options.cell_timeout,
-         "probes": sorted(graded.probes)}))
+         "probes": sorted(graded.probes), "fork_kernel": options.fork_kernel}))
     (root / "pytest.ini").write_text("[pytest]\n")
     args = [str(notebook), "-c", str(root / "pytest.ini"), "--rootdir", str(root), "-q",
             "-p", "nbval.plugin", "-p", "rotlib.course._nbval_capture", "--nbval-lax",
@@ -369,6 +369,7 @@ def _run_parallel(exercise, todo, options, jobs):
 
     def task(student):
         worker = workers.get()
+        worker.wait_ready()  # a worker's warm-up is not the student's time
         start = time.monotonic()
         try:
             result = grade_file(exercise, student, todo[student], options, worker)

@@ -16,7 +16,9 @@ runs unconfined and the grader says so in the status (:func:`landlock_abi` tells
 import ctypes
 import os
 import signal
+import subprocess
 import sys
+import threading
 import time
 
 # x86_64 and aarch64 share these numbers (they were added after the syscall tables merged).
@@ -140,14 +142,75 @@ def kernel_main(argv=None):
     """
     argv = sys.argv[1:] if argv is None else argv
     scratch, kernel_args = os.path.realpath(argv[0]), argv[1:]
+    from ipykernel import kernelapp  # before Landlock: imports need no write access anyway
     try:
         restrict(kernel_rules(scratch))
     except OSError as exc:
         print(f"rotlib sandbox: running unconfined ({exc})", file=sys.stderr)
     os.chdir(scratch)
     sys.argv = ["ipykernel_launcher"] + kernel_args
-    from ipykernel import kernelapp
     kernelapp.launch_new_instance()
+
+
+def fork_kernel(cmd, env, cwd):
+    """Start the kernel of `cmd` (``[python, "-m", "rotlib.course.sandbox", SCRATCH, ...]``)
+    by forking this process instead of starting a new Python.
+
+    In a grading worker ipykernel, numpy and rotlib are already imported, so the fork saves
+    the second or so a fresh interpreter spends importing them. The child leaves this
+    process's session, keeps only /dev/null as stdin/stdout/stderr (every other inherited
+    file descriptor is closed: the kernel must not reach the grader's files through them),
+    takes the kernelspec's environment, then runs :func:`kernel_main` (Landlock first).
+
+    Returns
+    -------
+    subprocess.Popen
+        A handle on the child, as ``jupyter_client`` expects from its launcher.
+    """
+    ready_r, ready_w = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        try:
+            os.setsid()
+            os.write(ready_w, b"1")  # the parent may now signal our new process group
+            null = os.open(os.devnull, os.O_RDWR)
+            for fd in (0, 1, 2):
+                os.dup2(null, fd)
+            os.closerange(3, os.sysconf("SC_OPEN_MAX"))
+            import asyncio
+            import faulthandler
+            faulthandler.disable()
+            asyncio.set_event_loop_policy(None)  # no event loop inherited from the parent
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            os.environ.clear()
+            os.environ.update(env)
+            import tempfile
+            tempfile.tempdir = None  # the kernel's temp folder is the one of `env`
+            os.chdir(cwd)
+            kernel_main(list(cmd[3:]))
+        except BaseException:  # noqa: BLE001 -- leave a trace where the grader can read it
+            import traceback
+            with open(os.path.join(cmd[3], "kernel-error.txt"), "w") as f:
+                f.write(traceback.format_exc())
+        finally:
+            os._exit(0)
+    os.close(ready_w)
+    os.read(ready_r, 1)
+    os.close(ready_r)
+    return _ForkedProcess(pid, cmd)
+
+
+class _ForkedProcess(subprocess.Popen):
+    """A ``Popen`` for a child made by ``os.fork`` (poll, wait, signals, kill all work)."""
+
+    def __init__(self, pid, args):  # noqa: D107 -- deliberately not Popen.__init__
+        self.pid, self.args, self.returncode = pid, args, None
+        self.stdin = self.stdout = self.stderr = None
+        self._waitpid_lock = threading.Lock()
+        self._child_created, self._sigint_wait_secs = True, 0.25
+        self._communication_started, self._input, self._fileobj2output = False, None, None
+        self._closed_child_pipe_fds = True
 
 
 def become_subreaper():
