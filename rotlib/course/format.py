@@ -138,7 +138,9 @@ def _indent(line):
 
 
 def _is_code(line):
-    return bool(line.strip()) and not line.lstrip().startswith("#")
+    """A line that does something: not blank, not a comment, not a one-line docstring."""
+    text = line.strip()
+    return bool(text) and not text.startswith(("#", '"' * 3, "'" * 3))
 
 
 def strip_solution(source):

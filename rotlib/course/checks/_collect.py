@@ -70,7 +70,7 @@ def _rotlib_call(fn, args, kwargs, budget):
 
 
 def _rotlib_collect(thunk, part, inputs=None, call_kwargs=({},), unpack=False,
-                    budget=1.0, total=10.0):
+                    budget=0.5, total=3.0):
     """Evaluate the answer and return ``{"part", "value"}`` or ``{"part", "outputs"}``.
 
     ``thunk()`` gives the student's answer. For a function part (``inputs`` is a list) the

@@ -69,7 +69,7 @@ def plan_check(check_cell_source):
     except SyntaxError as exc:
         raise ValueError(f"check cell of {part!r} does not parse: {exc}") from None
     name, answer, keywords = _the_call(tree.body, code)
-    data = {k.arg: _safe_source(ast.Expression(k.value), code) for k in keywords}
+    data = {k.arg: _safe_source(k.value, code) for k in keywords}
     forbid = ast.literal_eval(data.pop("forbid")) if "forbid" in data else ()
     return CheckPlan(part, points, name, answer, tuple(sorted(data.items())), tuple(forbid))
 

@@ -1,0 +1,238 @@
+"""The checkers: full marks for the sources, zero for the releases, every correct form
+accepted, the probe robust, forbidden functions found. Helpers here are shared with
+test_mistakes.py."""
+import contextlib
+import io
+import json
+import linecache
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rotlib as rl
+from rotlib.course.checks import (check_angles, check_axis_angle, check_inverse_function,
+                                  check_rotation_angle, forbidden_uses, plan_check)
+from rotlib.course.format import cell_role, load_source
+
+EXERCISES = Path(__file__).resolve().parents[1] / "exercises"
+SETS = sorted(p.stem for p in (EXERCISES / "source").glob("*.ipynb"))
+MARKER = "@@ROTLIB-TEST-7f3a@@"
+
+
+def run_cells(sources, tag="cell"):
+    """Execute student cells in order in a fresh namespace, sources kept for ``inspect``."""
+    ns = {"__name__": "__main__"}
+    for i, src in enumerate(sources):
+        name = f"<{tag}-{i}>"
+        linecache.cache[name] = (len(src), None, src.splitlines(True), name)
+        with contextlib.redirect_stdout(io.StringIO()):
+            exec(compile(src, name, "exec"), ns)
+    return ns
+
+
+def student_cells(notebook, replace=None):
+    """The code cells a student's run executes: no CHECK, no HIDDEN; ``replace`` maps part ids
+    to new ANSWER code."""
+    cells = []
+    for cell in notebook.cells:
+        role = cell_role(cell)
+        if cell.cell_type != "code" or (role and role.role != "ANSWER"):
+            continue
+        if role and replace and role.part in replace:
+            cells.append(f"# ANSWER {role.part}\n{replace[role.part]}")
+        else:
+            cells.append(cell.source)
+    return cells
+
+
+def probe(ns, part):
+    """Emit the part's values from ``ns`` as the graded run would, and judge them."""
+    plan = plan_check(part.check_source)
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(plan.emit_code(part.hidden_source, MARKER), ns)
+    lines = [ln for ln in out.getvalue().splitlines() if ln.startswith(MARKER)]
+    assert len(lines) == 1, out.getvalue()
+    return plan.judge(lines[0][len(MARKER):], part.hidden_source), lines[0]
+
+
+def self_check(ns, part):
+    """What the CHECK cell prints in the student's kernel."""
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(part.check_source, ns)
+    return out.getvalue().strip()
+
+
+@pytest.fixture(scope="module", params=SETS)
+def exercise(request):
+    return load_source(EXERCISES / "source" / f"{request.param}.ipynb")
+
+
+def test_five_sets_with_four_to_eight_parts(exercise):
+    assert len(SETS) >= 5
+    assert 4 <= len(exercise.parts) <= 8
+    assert all(p.points > 0 for p in exercise.parts)
+    intro = exercise.notebook.cells[0].source
+    assert "Practises" in intro and "../../notebooks/0" in intro
+
+
+def test_source_answers_get_full_marks(exercise):
+    ns = run_cells(student_cells(exercise.notebook))
+    for part in exercise.parts:
+        verdict, _ = probe(ns, part)
+        assert verdict.score == 1.0, (part.id, verdict)
+        assert verdict.mistake is None
+        assert self_check(ns, part).startswith("✔"), part.id
+
+
+def test_release_placeholders_get_zero(exercise):
+    import nbformat
+    release = nbformat.read(EXERCISES / "release" / f"{exercise.name}.ipynb", as_version=4)
+    ns = run_cells(student_cells(release))
+    for part in exercise.parts:
+        verdict, _ = probe(ns, part)
+        assert verdict.score == 0.0 and verdict.mistake == "not_answered", (part.id, verdict)
+        assert "Not answered yet" in self_check(ns, part)
+
+
+def test_function_parts_have_hidden_inputs(exercise):
+    for part in exercise.parts:
+        plan = plan_check(part.check_source)
+        assert plan.is_function == (part.hidden_source is not None), part.id
+        if plan.is_function:
+            assert plan.forbid, part.id
+
+
+def test_nothing_emitted_scores_zero():
+    plan = plan_check("# CHECK p 1\ncheck_rotation_angle(x, R=rl.rotx(0.3))")
+    verdict = plan.judge(None, None)
+    assert verdict.score == 0 and "could not be evaluated" in verdict.message
+    assert plan.judge("not json", None).score == 0
+
+
+def emit_judge(check_source, ns, hidden=None):
+    """Judge whatever ``ns`` holds for a one-off CHECK cell."""
+    plan = plan_check(check_source)
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(plan.emit_code(hidden, MARKER), ns)
+    line = out.getvalue().strip()
+    assert line.startswith(MARKER) and line.count("\n") == 0
+    return plan.judge(line[len(MARKER):], hidden), json.loads(line[len(MARKER):])
+
+
+def test_probe_reports_errors_and_never_raises():
+    check = "# CHECK f 1\ncheck_inverse_function(f, convention='zyz')"
+    verdict, data = emit_judge(check, {})                      # f undefined
+    assert "NameError" in data["value"]["error"] and verdict.mistake == "not_evaluated"
+
+    def f(R):
+        raise ZeroDivisionError("boom")
+    verdict, data = emit_judge(check, {"f": f})
+    assert all(o == {"error": "ZeroDivisionError: boom"} for o in data["outputs"])
+    assert verdict.score == 0 and verdict.mistake == "raised"
+
+
+def test_probe_limits_time_and_encodes_nan():
+    def slow(R):
+        while True:
+            pass
+    check = "# CHECK f 1\ncheck_inverse_function(f, convention='rpy')"
+    verdict, data = emit_judge(check, {"f": slow}, "HIDDEN = [np.eye(3), rl.rotx(0.2)]")
+    assert "TimeoutError" in data["outputs"][0]["error"] and verdict.mistake == "timeout"
+    verdict, data = emit_judge("# CHECK a 1\ncheck_angles(a, R=rl.rotx(0.2))",
+                               {"a": np.array([np.nan, 0.0, np.inf])})
+    assert data["value"] == [{"$f": "nan"}, 0.0, {"$f": "inf"}]
+    assert verdict.mistake == "not_finite"
+
+
+def test_emit_code_holds_no_expected_value():
+    R = rl.rotx(0.5) @ rl.roty(-1.2) @ rl.rotz(2.0)
+    plan = plan_check("# CHECK a 2\ncheck_angles(a, R=rl.rotx(0.5) @ rl.roty(-1.2) @ rl.rotz(2.0))")
+    code = plan.emit_code(None, MARKER)
+    for x in np.concatenate([rl.matrix_to_zyz(R), R.ravel()]):
+        assert f"{x:.4f}" not in code
+
+
+@pytest.mark.parametrize("source", [
+    "check_matrix(R)",                                   # no CHECK line
+    "# CHECK p\ncheck_matrix(R)",                         # no points
+    "# CHECK p 1\nprint(1)",                              # not a checker
+    "# CHECK p 1\ncheck_matrix(R); check_matrix(R)",      # two statements
+    "# CHECK p 1\ncheck_matrix(R, steps=open('x'))",      # not problem data
+    "# CHECK p 1\ncheck_matrix(R, steps=__import__('os'))",
+    "# CHECK p 1\ncheck_matrix(R + 1, steps=[])",         # answer not a name
+])
+def test_malformed_check_cells_are_refused(source):
+    with pytest.raises(ValueError):
+        plan_check(source)
+
+
+def verdict_of(checker, answer, **problem):
+    """The self-check's printed line."""
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert checker(answer, **problem) is None
+    return out.getvalue().strip()
+
+
+R_A = rl.rotx(0.5) @ rl.roty(-1.2) @ rl.rotz(2.0)
+
+
+@pytest.mark.parametrize("answer", [
+    rl.matrix_to_zyz(R_A),
+    rl.matrix_to_zyz(R_A) + np.array([2 * np.pi, -2 * np.pi, 4 * np.pi]),   # 2 pi apart
+    list(rl.matrix_to_zyz(R_A)), tuple(rl.matrix_to_zyz(R_A)),
+])
+def test_every_form_of_euler_angles_is_accepted(answer):
+    assert verdict_of(check_angles, answer, R=R_A, convention="zyz", branch=1).startswith("✔")
+
+
+def test_any_singular_solution_and_both_axis_signs_are_accepted():
+    R = rl.rotz(0.9)                                     # theta = 0: only phi + psi counts
+    for phi in (0.0, 0.3, -2.0):
+        assert verdict_of(check_angles, (phi, 0.0, 0.9 - phi), R=R, branch=-1).startswith("✔")
+    k, t = rl.matrix_to_axis_angle(R_A)
+    for pair in [(k, t), (-k, -t), (k, t + 2 * np.pi), (list(k), float(t))]:
+        assert verdict_of(check_axis_angle, pair, R=R_A).startswith("✔")
+    assert verdict_of(check_rotation_angle, -t, R=R_A).startswith("✔")
+    assert verdict_of(check_rotation_angle, np.degrees(t), R=R_A, degrees=True).startswith("✔")
+
+
+@pytest.mark.parametrize("answer", [None, "text", [1, 2], np.eye(4), {"a": 1}, lambda: 1])
+def test_strange_answers_never_raise(answer):
+    for checker, problem in [(check_angles, {"R": R_A}), (check_axis_angle, {"R": R_A}),
+                             (check_inverse_function, {"convention": "zyz"})]:
+        assert verdict_of(checker, answer, **problem).startswith("✘")
+
+
+FORBID = ["rotlib.matrix_to_zyz", "scipy"]
+
+
+@pytest.mark.parametrize("source, found", [
+    ("def f(R):\n    return rl.matrix_to_zyz(R)", "rotlib.matrix_to_zyz"),
+    ("def f(R):\n    return rotlib.euler.matrix_to_zyz(R)", "rotlib.matrix_to_zyz"),
+    ("from rotlib import matrix_to_zyz as m\nm(R)", "rotlib.matrix_to_zyz"),
+    ("from rotlib import *", "rotlib.matrix_to_zyz"),
+    ("import scipy.spatial.transform as T", "scipy"),
+    ("from scipy.spatial.transform import Rotation", "scipy"),
+    ("import rotlib as r\nr.matrix_to_zyz(R)", "rotlib.matrix_to_zyz"),
+    ("getattr(rl, 'matrix_to_zyz')(R)", "rotlib.matrix_to_zyz"),
+    ("__import__('rotlib').matrix_to_zyz(R)", "dynamic"),
+    ("import importlib\nimportlib.import_module('scipy')", "dynamic"),
+    ("eval('rl.matrix_' + 'to_zyz(R)')", "dynamic"),
+])
+def test_forbidden_uses_are_found(source, found):
+    uses = forbidden_uses(source, FORBID)
+    assert uses and any(found in u for u in uses), uses
+
+
+@pytest.mark.parametrize("source", [
+    "def f(R):\n    # not rl.matrix_to_zyz\n    return np.arctan2(R[1, 2], R[0, 2])",
+    "def f(R):\n    '''my own matrix_to_zyz'''\n    return rl.zyz_to_matrix(0, 0, 0)",
+    "x = rl.matrix_to_rpy(R)",
+])
+def test_clean_code_is_not_flagged(source):
+    assert forbidden_uses(source, FORBID) == []
