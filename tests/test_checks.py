@@ -26,8 +26,8 @@ def run_cells(sources, tag="cell"):
     for i, src in enumerate(sources):
         name = f"<{tag}-{i}>"
         linecache.cache[name] = (len(src), None, src.splitlines(True), name)
-        with contextlib.redirect_stdout(io.StringIO()):
-            exec(compile(src, name, "exec"), ns)
+        with contextlib.redirect_stdout(io.StringIO()), np.errstate(all="ignore"):
+            exec(compile(src, name, "exec"), ns)   # a wrong answer may divide by zero
     return ns
 
 

@@ -153,18 +153,23 @@ def _report(checker, answer, problem):
 
 
 def function_sources(fn, depth=2):
-    """Source of ``fn`` and of the notebook functions it calls by name (for forbidden uses)."""
+    """Source of ``fn``, of the notebook functions it calls, and the imports of the global
+    names it uses (``Rotation`` -> ``from scipy.spatial.transform._rotation import
+    Rotation``): the text that ``forbidden_uses`` scans in the self-check."""
     try:
         texts = [inspect.getsource(fn)]
     except (OSError, TypeError):
         return ""
-    if depth:
-        glob = getattr(fn, "__globals__", {})
-        for name in getattr(getattr(fn, "__code__", None), "co_names", ()):
-            helper = glob.get(name)
-            if inspect.isfunction(helper) and helper.__module__ == fn.__module__ \
-                    and helper is not fn:
-                texts.append(function_sources(helper, depth - 1))
+    glob = getattr(fn, "__globals__", {})
+    for name in getattr(getattr(fn, "__code__", None), "co_names", ()):
+        obj = glob.get(name)
+        if inspect.ismodule(obj):                 # import scipy.linalg as la
+            texts.append(f"import {obj.__name__} as {name}")
+        elif getattr(obj, "__module__", None) not in (None, fn.__module__):
+            real = getattr(obj, "__name__", name)                  # from scipy... import X
+            texts.append(f"from {obj.__module__} import {real}")
+        elif inspect.isfunction(obj) and obj is not fn and depth:
+            texts.append(function_sources(obj, depth - 1))        # the notebook's helpers
     return "\n".join(texts)
 
 
