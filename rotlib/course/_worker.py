@@ -68,6 +68,11 @@ def run_job(job):
             "seconds": round(time.monotonic() - start, 3)}
 
 
+def _stop(signum, frame):
+    sandbox.kill_tree(os.getpid(), include_self=False)
+    os._exit(1)
+
+
 def serve():
     """Worker main loop: warm imports, then one job per stdin line, one reply per job."""
     import pytest  # noqa: F401 -- imported once here, inherited by every fork
@@ -83,6 +88,8 @@ def serve():
         pass
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the grader's to handle
     sandbox.become_subreaper()
+    signal.signal(signal.SIGTERM, _stop)
+    sandbox.on_parent_death(signal.SIGTERM)  # the grader killed: take the kernels along
     out = sys.stdout
     sys.stdout = sys.stderr
     print(json.dumps({"ready": True}), file=out, flush=True)

@@ -451,7 +451,7 @@ class _Progress:
         if self.times:
             median = statistics.median(t for t, _ in self.times.values())
             slow = sorted(((t, s, st) for s, (t, st) in self.times.items()
-                           if t > max(3 * median, 5.0)), reverse=True)[:10]
+                           if t > max(2 * median, 2.0)), reverse=True)[:10]
             if slow:
                 print("grade: slowest: " + ", ".join(f"{s} {t:.1f}s ({st})"
                                                      for t, s, st in slow), file=sys.stderr)

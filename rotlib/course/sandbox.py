@@ -27,6 +27,7 @@ _CREATE_RULESET_VERSION = 1
 _RULE_PATH_BENEATH = 1
 _PR_SET_NO_NEW_PRIVS = 38
 _PR_SET_CHILD_SUBREAPER = 36
+_PR_SET_PDEATHSIG = 1
 
 _EXECUTE, _WRITE_FILE, _READ_FILE, _READ_DIR = 1 << 0, 1 << 1, 1 << 2, 1 << 3
 _READ = _READ_FILE | _READ_DIR
@@ -211,6 +212,15 @@ class _ForkedProcess(subprocess.Popen):
         self._child_created, self._sigint_wait_secs = True, 0.25
         self._communication_started, self._input, self._fileobj2output = False, None, None
         self._closed_child_pipe_fds = True
+
+
+def on_parent_death(signum):
+    """Have `signum` sent to this process when its parent dies (and at once if it has)."""
+    parent = os.getppid()
+    if sys.platform.startswith("linux"):
+        _libc.prctl(_PR_SET_PDEATHSIG, signum, 0, 0, 0)
+    if os.getppid() != parent:
+        os.kill(os.getpid(), signum)
 
 
 def become_subreaper():
