@@ -153,3 +153,11 @@ def test_animation_ends_at_compose_result():
 def test_animation_rejects_zero_frames():
     with pytest.raises(ValueError, match="frames_per_step"):
         animate_sequence(FIVE_STEPS, frames_per_step=0)
+
+
+def test_animation_html_has_glyph_buttons_not_icon_font():
+    from rotlib.plot import animation_html
+
+    html = animation_html(animate_sequence(FIVE_STEPS[:1], frames_per_step=1, degrees=True))
+    assert 'class="fa' not in html
+    assert "<span>▶</span>" in html and "<span>❚❚</span>" in html

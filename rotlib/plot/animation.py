@@ -1,7 +1,8 @@
 """Animation of a sequence of rotations that plays in JupyterLab and in exported HTML.
 
-Show it with ``HTML(anim.to_jshtml())``: the frames are embedded as PNG images with
-JavaScript controls, so no ffmpeg is needed.
+Show it with ``HTML(anim.to_jshtml())``, or better ``HTML(animation_html(anim))`` (the same,
+with buttons that need no icon font): the frames are embedded as PNG images with JavaScript
+controls, so no ffmpeg is needed.
 """
 
 import matplotlib.pyplot as plt
@@ -95,3 +96,33 @@ def animate_sequence(steps, frames_per_step=6, degrees=False, interval=120, size
     anim = FuncAnimation(fig, update, frames=len(items), interval=interval, blit=False)
     plt.close(fig)
     return anim
+
+
+# Font Awesome icons of matplotlib's player -> plain Unicode glyphs, so the buttons show
+# even where no icon font is loaded (an exported HTML file opened offline, some JupyterLabs).
+_ICON_GLYPHS = {
+    "fa fa-minus": "−", "fa fa-plus": "+",
+    "fa fa-fast-backward": "|◀◀", "fa fa-fast-forward": "▶▶|",
+    "fa fa-step-backward": "|◀", "fa fa-step-forward": "▶|",
+    "fa fa-play fa-flip-horizontal": "◀", "fa fa-play": "▶", "fa fa-pause": "❚❚",
+}
+
+
+def animation_html(anim):
+    """``anim.to_jshtml()`` with the player's icon-font buttons drawn as Unicode glyphs.
+
+    Parameters
+    ----------
+    anim : matplotlib.animation.Animation
+        E.g. from :func:`animate_sequence`.
+
+    Returns
+    -------
+    str
+        Self-contained HTML (frames embedded as PNG); show it with
+        ``IPython.display.HTML(animation_html(anim))``.
+    """
+    html = anim.to_jshtml()
+    for icon, glyph in _ICON_GLYPHS.items():
+        html = html.replace(f'<i class="{icon}"></i>', f"<span>{glyph}</span>")
+    return html
