@@ -38,6 +38,12 @@ NAIVE_AXIS_ANGLE = '''def my_matrix_to_axis_angle(R):
     w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
     return w / (2 * np.sin(theta)), theta'''
 
+RAISING_RPY = '''def my_matrix_to_rpy(R):
+    c = np.hypot(R[0, 0], R[1, 0])
+    if c == 0:
+        raise ZeroDivisionError("cos(theta) = 0")
+    return np.array([np.arctan2(R[1, 0], R[0, 0]), np.arctan2(-R[2, 0], c), np.arctan2(R[2, 1], R[2, 2])])'''
+
 # (set, part, wrong answer code, mistake code, words the message must contain)
 MISTAKES = [
     ("composition", "compose_fixed",
@@ -90,6 +96,7 @@ MISTAKES = [
     ("rpy", "gimbal", "rpy_g = (np.arctan2(0.0, 0.0) / 0.0, -pi / 2, 0.0)", "singular_unhandled",
      ["singular case", "+-pi/2"]),
     ("rpy", "my_rpy", NAIVE_RPY, "singular_unhandled", ["singular case", "r11 = r21 = 0"]),
+    ("rpy", "my_rpy", RAISING_RPY, "singular_unhandled", ["singular case"]),
     ("axis_angle", "forward",
      "k = np.array([1.0, 2.0, 2.0])\nK = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])\n"
      "R_k = np.cos(1.3) * np.eye(3) + np.sin(1.3) * K + (1 - np.cos(1.3)) * np.outer(k, k)",

@@ -136,8 +136,9 @@ class FunctionChecker(ValueChecker):
         """The self-check of a function: forbidden calls first, then the public inputs."""
         forbid = problem.pop("forbid", None)
         used = forbidden_uses(function_sources(answer), forbid) if callable(answer) else []
-        if used:
-            print(wrong("forbidden", ", ".join(used)).message)
+        if used:   # line numbers would point into the scanned text, not the cell: drop them
+            names = ", ".join(u.rsplit(" (line", 1)[0] for u in used)
+            print(wrong("forbidden", names).message)
             return
         _report(self, answer, problem)
 
