@@ -360,6 +360,7 @@ class EulerLaws:
     inside = ()                # (centre, direction into the branch-1 range) pairs
     near_sets = ()             # seeded sets near this convention's singularity
     partner_shift = None       # branch -1 = (phi + pi, shift - theta, psi + pi)
+    scipy_sequence = None      # scipy's name of the convention (see DESIGN.md, traps)
 
     @staticmethod
     def theta_range(branch):
@@ -493,6 +494,18 @@ class EulerLaws:
         err = frobenius(self.apply_forward(self.inverse(M)), M)
         bound = 20 * np.linalg.norm(noise, axis=(-2, -1)) + ROUND_TRIP_TOL
         assert np.all(err <= bound), f"error {np.max(err / bound):.3g} x the noise bound"
+
+    @given(a=st.tuples(angles, angles, angles))
+    def test_forward_agrees_with_scipy(self, a):
+        expected = scipy_rotation().from_euler(self.scipy_sequence, a).as_matrix()
+        np.testing.assert_allclose(self.forward(*a), expected, rtol=0, atol=1e-14)
+
+    @given(R=rotations)
+    def test_inverse_agrees_with_scipy_away_from_the_singularity(self, R):
+        if self.margin(R) < 1e-3:
+            return                                   # scipy is inaccurate near gimbal lock
+        expected = scipy_rotation().from_matrix(R).as_euler(self.scipy_sequence)
+        assert_angles_close(self.inverse(R), expected, 1e-9)
 
     @pytest.mark.parametrize("branch", [0, 2, -2, 0.5, "1", None])
     def test_branch_must_be_plus_or_minus_one(self, branch):

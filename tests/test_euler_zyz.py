@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 import rotlib as rl
 from strategies import (PI, EulerLaws, angles, assert_angles_close, ref_rot, ref_zyz,
-                        rotations, scipy_rotation, tiny, zyz_margin)
+                        tiny, zyz_margin)
 
 pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
 
@@ -24,6 +24,7 @@ class TestZYZ(EulerLaws):
     inside = ((0.0, 1.0), (PI, -1.0))
     near_sets = ("zyz theta~0", "zyz theta~pi", "notebook zyz~singular")
     partner_shift = 0.0
+    scipy_sequence = "ZYZ"     # upper case: intrinsic, the text's current-frame ZYZ
 
     @staticmethod
     def theta_range(branch):
@@ -84,20 +85,6 @@ def test_gimbal_lock_indicator_per_sample():
     assert rl.near_gimbal_lock(R).tolist() == [True, True, False, False, True]
     assert rl.near_gimbal_lock(R, tol=1e-2).tolist() == [True, True, True, False, True]
     assert rl.SINGULAR_TOL == 1e-15
-
-
-@given(a=st.tuples(angles, angles, angles))
-def test_forward_agrees_with_scipy_intrinsic_zyz(a):
-    expected = scipy_rotation().from_euler("ZYZ", a).as_matrix()
-    np.testing.assert_allclose(rl.zyz_to_matrix(*a), expected, rtol=0, atol=1e-14)
-
-
-@given(R=rotations)
-def test_inverse_agrees_with_scipy_away_from_the_singularity(R):
-    if zyz_margin(R) < 1e-3:
-        return
-    expected = scipy_rotation().from_matrix(R).as_euler("ZYZ")
-    assert_angles_close(rl.matrix_to_zyz(R), expected, 1e-9)
 
 
 def test_quarter_turns():

@@ -10,8 +10,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import rotlib as rl
-from strategies import (PI, EulerLaws, angles, assert_angles_close, ref_rpy, rotations,
-                        rpy_margin, scipy_rotation, tiny)
+from strategies import (PI, EulerLaws, angles, assert_angles_close, ref_rpy, rpy_margin,
+                        scipy_rotation, tiny)
 
 pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
 
@@ -24,6 +24,7 @@ class TestRPY(EulerLaws):
     inside = ((PI / 2, -1.0), (-PI / 2, 1.0))
     near_sets = ("rpy pitch~+pi/2", "rpy pitch~-pi/2", "notebook rpy~singular")
     partner_shift = PI
+    scipy_sequence = "ZYX"     # Rz(phi) Ry(theta) Rx(psi) with [phi, theta, psi]
 
     @staticmethod
     def theta_range(branch):
@@ -79,21 +80,9 @@ def test_gimbal_lock_indicator_per_sample():
 
 
 @given(a=st.tuples(angles, angles, angles))
-def test_forward_agrees_with_scipy(a):
-    # the text's Rz(phi) Ry(theta) Rx(psi) is scipy's intrinsic "ZYX" with [phi, theta, psi],
-    # or extrinsic "xyz" with [psi, theta, phi]
-    rotation = scipy_rotation()
-    R = rl.rpy_to_matrix(*a)
-    np.testing.assert_allclose(R, rotation.from_euler("ZYX", a).as_matrix(), atol=1e-14)
-    np.testing.assert_allclose(R, rotation.from_euler("xyz", a[::-1]).as_matrix(), atol=1e-14)
-
-
-@given(R=rotations)
-def test_inverse_agrees_with_scipy_away_from_the_singularity(R):
-    if rpy_margin(R) < 1e-3:
-        return
-    expected = scipy_rotation().from_matrix(R).as_euler("ZYX")
-    assert_angles_close(rl.matrix_to_rpy(R), expected, 1e-9)
+def test_forward_is_scipys_extrinsic_xyz_reversed(a):
+    expected = scipy_rotation().from_euler("xyz", a[::-1]).as_matrix()
+    np.testing.assert_allclose(rl.rpy_to_matrix(*a), expected, rtol=0, atol=1e-14)
 
 
 def test_unknown_convention_is_an_error():

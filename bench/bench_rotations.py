@@ -1,0 +1,348 @@
+"""Benchmark: rotlib against scipy.spatial.transform.Rotation and transforms3d, in one run.
+
+For each operation (matrix -> ZYZ, matrix -> RPY, matrix -> axis-angle and the three forward
+maps) it measures, side by side:
+
+- throughput on N = 1,000,000 rotations (best of three; transforms3d has no batch API, so its
+  per-rotation Python loop is timed on a subset and reported as a rate);
+- single-call latency (median over timeit repeats);
+- peak memory of one batch call (tracemalloc, which sees numpy's allocations);
+- round-trip accuracy, max Frobenius |forward(inverse(R)) - R|, on random and near-singular
+  sets (the seeded sets of tests/strategies.py);
+
+and prints the ratios rotlib / scipy next to the targets of issue 2. Run it as
+
+    python3 bench/bench_rotations.py            # N = 1,000,000, about a minute or two
+    python3 bench/bench_rotations.py --n 100000 # quicker
+
+Not a test: nothing here fails; the "target" column says met or MISSED.
+"""
+
+import argparse
+import os
+import platform
+import statistics
+import sys
+import time
+import timeit
+import tracemalloc
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Optional
+
+import numpy as np
+
+import rotlib as rl
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+from strategies import frobenius, ref_quaternion, sample_sets  # noqa: E402
+
+try:
+    from scipy.spatial.transform import Rotation
+except ImportError:                                   # a bench-only dependency
+    Rotation = None
+try:
+    import transforms3d
+    from transforms3d import axangles as t3d_axangles
+    from transforms3d import euler as t3d_euler
+except ImportError:
+    transforms3d = None
+
+
+# ---------------------------------------------------------------------------------------------
+# The operations: one callable per library, on that library's natural input format
+# ---------------------------------------------------------------------------------------------
+
+@dataclass
+class Op:
+    """One operation, its targets (issue 2) and its implementations."""
+
+    name: str
+    speed_target: float                       # rotlib throughput / scipy throughput, at least
+    kind: str                                 # "inverse" (matrices in) or "forward"
+    rotlib: Callable
+    scipy: Optional[Callable]
+    t3d: Optional[Callable]                   # one rotation per call: it has no batch API
+    rotlib_one: Callable                      # single-call forms
+    scipy_one: Optional[Callable]
+
+
+def _scipy_euler(seq):
+    return lambda R: Rotation.from_matrix(R).as_euler(seq)
+
+
+def _scipy_from_euler(seq):
+    return lambda A: Rotation.from_euler(seq, A).as_matrix()
+
+
+def _t3d_loop(fn):
+    """Apply a per-rotation transforms3d function to every item of a batch input."""
+    return lambda *batch: [fn(*item) for item in zip(*batch)]
+
+
+def operations():
+    """The six operations of issue 2."""
+    sp = Rotation is not None
+    t3 = transforms3d is not None
+    return [
+        Op("matrix -> ZYZ", 5, "inverse", rl.matrix_to_zyz,
+           _scipy_euler("ZYZ") if sp else None,
+           (lambda R: t3d_euler.mat2euler(R, "rzyz")) if t3 else None,
+           rl.matrix_to_zyz, _scipy_euler("ZYZ") if sp else None),
+        Op("matrix -> RPY", 5, "inverse", rl.matrix_to_rpy,
+           _scipy_euler("ZYX") if sp else None,
+           (lambda R: t3d_euler.mat2euler(R, "rzyx")) if t3 else None,
+           rl.matrix_to_rpy, _scipy_euler("ZYX") if sp else None),
+        Op("matrix -> axis-angle", 3, "inverse", rl.matrix_to_axis_angle,
+           (lambda R: Rotation.from_matrix(R).as_rotvec()) if sp else None,
+           t3d_axangles.mat2axangle if t3 else None,
+           rl.matrix_to_axis_angle,
+           (lambda R: Rotation.from_matrix(R).as_rotvec()) if sp else None),
+        Op("ZYZ -> matrix", 3, "zyz", rl.zyz_to_matrix,
+           _scipy_from_euler("ZYZ") if sp else None,
+           (lambda a, b, c: t3d_euler.euler2mat(a, b, c, "rzyz")) if t3 else None,
+           rl.zyz_to_matrix, _scipy_from_euler("ZYZ") if sp else None),
+        Op("RPY -> matrix", 3, "rpy", rl.rpy_to_matrix,
+           _scipy_from_euler("ZYX") if sp else None,
+           (lambda a, b, c: t3d_euler.euler2mat(a, b, c, "rzyx")) if t3 else None,
+           rl.rpy_to_matrix, _scipy_from_euler("ZYX") if sp else None),
+        Op("axis-angle -> matrix", 1, "axis-angle", rl.axis_angle_to_matrix,
+           (lambda k, t: Rotation.from_rotvec(k * t[:, None]).as_matrix()) if sp else None,
+           t3d_axangles.axangle2mat if t3 else None,
+           rl.axis_angle_to_matrix,
+           (lambda k, t: Rotation.from_rotvec(k * t).as_matrix()) if sp else None),
+    ]
+
+
+# ---------------------------------------------------------------------------------------------
+# Inputs, batch and single, in each library's format
+# ---------------------------------------------------------------------------------------------
+
+def batch_inputs(n, seed=1):
+    """Random rotations as matrices, ZYZ/RPY angles and (axis, angle), all seeded."""
+    rng = np.random.default_rng(seed)
+    R = ref_quaternion(rng.normal(size=(n, 4)))
+    angles = rng.uniform(-np.pi, np.pi, (3, n))           # three contiguous arrays
+    k = rng.normal(size=(n, 3))
+    k /= np.linalg.norm(k, axis=1, keepdims=True)
+    theta = rng.uniform(0, np.pi, n)
+    return {
+        "inverse": {"rotlib": (R,), "scipy": (R,)},
+        "zyz": {"rotlib": tuple(angles), "scipy": (angles.T.copy(),)},
+        "rpy": {"rotlib": tuple(angles), "scipy": (angles.T.copy(),)},
+        "axis-angle": {"rotlib": (k, theta), "scipy": (k, theta)},
+    }
+
+
+def single_inputs(batch):
+    """The first rotation of each batch input: Python floats for angles, as a user has them."""
+    R, (a, b, c), (k, t) = (batch["inverse"]["rotlib"][0][0], batch["zyz"]["rotlib"],
+                            batch["axis-angle"]["rotlib"])
+    angles = (float(a[0]), float(b[0]), float(c[0]))
+    return {
+        "inverse": {"rotlib": (R,), "scipy": (R,)},
+        "zyz": {"rotlib": angles, "scipy": (np.array(angles),)},
+        "rpy": {"rotlib": angles, "scipy": (np.array(angles),)},
+        "axis-angle": {"rotlib": (k[0], float(t[0])), "scipy": (k[0], float(t[0]))},
+    }
+
+
+def subset(args, m):
+    return tuple(a[:m] for a in args)
+
+
+# ---------------------------------------------------------------------------------------------
+# Measurements
+# ---------------------------------------------------------------------------------------------
+
+def throughput(fn, args, repeat=3):
+    """Rotations per second of fn(*args): best of `repeat` runs."""
+    n = len(args[0])
+    best = min(timeit.repeat(lambda: fn(*args), number=1, repeat=repeat))
+    return n / best
+
+
+def latency(fn, args, repeat=7):
+    """Median seconds per call of fn(*args), each repeat about 0.1 s of calls."""
+    timer = timeit.Timer(lambda: fn(*args))
+    number, _ = timer.autorange()
+    number = max(1, number // 2)
+    return statistics.median(t / number for t in timer.repeat(repeat=repeat, number=number))
+
+
+def peak_memory(fn, args):
+    """Peak bytes allocated during one fn(*args) call (tracemalloc; numpy reports to it)."""
+    tracemalloc.start()
+    tracemalloc.reset_peak()
+    base = tracemalloc.get_traced_memory()[0]
+    out = fn(*args)
+    peak = tracemalloc.get_traced_memory()[1] - base
+    tracemalloc.stop()
+    del out
+    return peak
+
+
+def round_trip_errors(R, n_t3d):
+    """Max Frobenius round-trip error per library for ZYZ, RPY and axis-angle on R."""
+    errs = {}
+    errs["matrix -> ZYZ"] = {
+        "rotlib": frobenius(rl.zyz_to_matrix(*rl.matrix_to_zyz(R).T), R).max()}
+    errs["matrix -> RPY"] = {
+        "rotlib": frobenius(rl.rpy_to_matrix(*rl.matrix_to_rpy(R).T), R).max()}
+    errs["matrix -> axis-angle"] = {
+        "rotlib": frobenius(rl.axis_angle_to_matrix(*rl.matrix_to_axis_angle(R)), R).max()}
+    if Rotation is not None:
+        with warnings.catch_warnings():                      # "Gimbal lock detected"
+            warnings.simplefilter("ignore")
+            for name, seq in (("matrix -> ZYZ", "ZYZ"), ("matrix -> RPY", "ZYX")):
+                back = Rotation.from_euler(seq, Rotation.from_matrix(R).as_euler(seq))
+                errs[name]["scipy"] = frobenius(back.as_matrix(), R).max()
+            back = Rotation.from_rotvec(Rotation.from_matrix(R).as_rotvec())
+            errs["matrix -> axis-angle"]["scipy"] = frobenius(back.as_matrix(), R).max()
+    if transforms3d is not None:
+        S = R[:n_t3d]
+        for name, axes in (("matrix -> ZYZ", "rzyz"), ("matrix -> RPY", "rzyx")):
+            back = [t3d_euler.euler2mat(*t3d_euler.mat2euler(M, axes), axes) for M in S]
+            errs[name]["t3d"] = frobenius(np.array(back), S).max()
+        back = [t3d_axangles.axangle2mat(*t3d_axangles.mat2axangle(M)) for M in S]
+        errs["matrix -> axis-angle"]["t3d"] = frobenius(np.array(back), S).max()
+    return errs
+
+
+def accuracy(n, n_t3d):
+    """{op: {lib: (max error on 'uniform', max error near-singular, worst set)}}."""
+    per_set = {name: round_trip_errors(R, n_t3d) for name, R in sample_sets(n).items()}
+    result = {}
+    for op in per_set["uniform"]:
+        result[op] = {}
+        for lib in per_set["uniform"][op]:
+            near = {s: e[op][lib] for s, e in per_set.items() if s != "uniform"}
+            worst = max(near, key=near.get)
+            result[op][lib] = (per_set["uniform"][op][lib], near[worst], worst)
+    return result
+
+
+# ---------------------------------------------------------------------------------------------
+# Report
+# ---------------------------------------------------------------------------------------------
+
+def verdict(ok):
+    return "met" if ok else "MISSED"
+
+
+def fmt_rate(x):
+    return "-" if x is None else f"{x / 1e6:.2f}"
+
+
+def fmt_us(x):
+    return "-" if x is None else f"{x * 1e6:.1f}"
+
+
+def fmt_err(e):
+    return "-" if e is None else f"{e[0]:.1e} / {e[1]:.1e}"
+
+
+def table(header, rows):
+    """A Markdown table."""
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def environment():
+    cpu = next((line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo")
+                if line.startswith("model name")), platform.processor()) \
+        if os.path.exists("/proc/cpuinfo") else platform.processor()
+    libs = [f"numpy {np.__version__}"]
+    if Rotation is not None:
+        import scipy
+        libs.append(f"scipy {scipy.__version__}")
+    if transforms3d is not None:
+        libs.append(f"transforms3d {transforms3d.__version__}")
+    blas = {v: os.environ.get(v, "unset") for v in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE")}
+    return (f"Python {platform.python_version()}, {', '.join(libs)}; CPU {cpu}, "
+            f"{os.cpu_count()} cores. OPENBLAS_CORETYPE={blas['OPENBLAS_CORETYPE']}, "
+            f"OPENBLAS_L2_SIZE={blas['OPENBLAS_L2_SIZE']} (irrelevant here: these are "
+            "elementwise kernels, no BLAS call on the timed paths).")
+
+
+def run(n, n_t3d, n_acc):
+    ops = operations()
+    batch = batch_inputs(n)
+    single = single_inputs(batch)
+    speed_rows, latency_rows, memory_rows = [], [], []
+    for op in ops:
+        ins, one = batch[op.kind], single[op.kind]
+        rl_rate = throughput(op.rotlib, ins["rotlib"])
+        sp_rate = throughput(op.scipy, ins["scipy"]) if op.scipy else None
+        t3_rate = (throughput(_t3d_loop(op.t3d), subset(ins["rotlib"], n_t3d), 1)
+                   if op.t3d else None)
+        ratio = rl_rate / sp_rate if sp_rate else None
+        speed_rows.append([op.name, fmt_rate(rl_rate), fmt_rate(sp_rate), fmt_rate(t3_rate),
+                           f"{ratio:.2f}x" if ratio else "-", f">= {op.speed_target}x",
+                           verdict(ratio >= op.speed_target) if ratio else "-"])
+        rl_lat = latency(op.rotlib_one, one["rotlib"])
+        sp_lat = latency(op.scipy_one, one["scipy"]) if op.scipy_one else None
+        t3_lat = latency(op.t3d, one["rotlib"]) if op.t3d else None
+        lat_ratio = rl_lat / sp_lat if sp_lat else None
+        latency_rows.append([op.name, fmt_us(rl_lat), fmt_us(sp_lat), fmt_us(t3_lat),
+                             f"{lat_ratio:.3f}" if lat_ratio else "-", "<= 0.25",
+                             verdict(lat_ratio <= 0.25) if lat_ratio else "-"])
+        rl_mem = peak_memory(op.rotlib, ins["rotlib"])
+        sp_mem = peak_memory(op.scipy, ins["scipy"]) if op.scipy else None
+        memory_rows.append([op.name, f"{rl_mem / 1e6:.0f}",
+                            f"{sp_mem / 1e6:.0f}" if sp_mem else "-",
+                            f"{rl_mem / n:.0f}", f"{sp_mem / n:.0f}" if sp_mem else "-"])
+        print(f"  measured {op.name}", file=sys.stderr, flush=True)
+
+    acc = accuracy(n_acc, n_t3d // 10)
+    acc_rows = []
+    for op, libs in acc.items():
+        worst = max(libs["rotlib"][:2])
+        acc_rows.append([op, fmt_err(libs.get("rotlib")), libs["rotlib"][2],
+                         fmt_err(libs.get("scipy")), fmt_err(libs.get("t3d")),
+                         "<= 1e-14", verdict(worst <= 1e-14)])
+
+    out = [
+        f"N = {n:,} rotations (transforms3d: a Python loop over {n_t3d:,}). {environment()}",
+        "",
+        "Throughput, million rotations per second (best of 3):",
+        table(["operation", "rotlib", "scipy", "transforms3d", "rotlib/scipy", "target",
+               ""], speed_rows),
+        "",
+        "Single-call latency, microseconds (median):",
+        table(["operation", "rotlib", "scipy", "transforms3d", "rotlib/scipy", "target",
+               ""], latency_rows),
+        "",
+        f"Round-trip accuracy, max Frobenius |forward(inverse(R)) - R|, random / worst "
+        f"near-singular set ({n_acc:,} per set; transforms3d {n_t3d // 10:,}):",
+        table(["operation", "rotlib", "rotlib's worst set", "scipy", "transforms3d", "target",
+               ""], acc_rows),
+        "",
+        "Peak memory of one batch call of N (tracemalloc; it sees what numpy and Python "
+        "allocate, not buffers that scipy's compiled kernels allocate themselves, so scipy's "
+        "figures are lower bounds):",
+        table(["operation", "rotlib MB", "scipy MB (at least)", "rotlib B/rotation",
+               "scipy B/rotation (at least)"], memory_rows),
+    ]
+    return "\n".join(out)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--n", type=int, default=1_000_000, help="batch size")
+    parser.add_argument("--n-t3d", type=int, default=20_000,
+                        help="rotations for transforms3d's per-rotation loop")
+    parser.add_argument("--n-accuracy", type=int, default=20_000,
+                        help="rotations per accuracy set")
+    args = parser.parse_args(argv)
+    if Rotation is None:
+        print("scipy is not installed: only rotlib's columns are filled", file=sys.stderr)
+    start = time.perf_counter()
+    print(run(args.n, args.n_t3d, args.n_accuracy))
+    print(f"\n(benchmark took {time.perf_counter() - start:.0f} s)")
+
+
+if __name__ == "__main__":
+    main()
