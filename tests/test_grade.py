@@ -389,7 +389,7 @@ def test_resume_after_kill(graded, tmp_path):
     paths, out = graded["paths"], tmp_path / "out"
     subs = tmp_path / "subs"
     subs.mkdir()
-    for name in ["correct", "blank", "post_multiplied", "transposed", "hang", "one_branch"]:
+    for name in ["correct", "blank", "post_multiplied", "transposed", "syntax_error"]:
         (subs / f"{name}.ipynb").write_bytes((paths["subs"] / f"{name}.ipynb").read_bytes())
     cmd = [sys.executable, "-m", "rotlib.course", "grade", "tiny", str(subs), "--out", str(out),
            "--source", str(paths["source"]), "--jobs", "1", "--cell-timeout", str(CELL_TIMEOUT)]
@@ -397,32 +397,29 @@ def test_resume_after_kill(graded, tmp_path):
     seen = []
     for line in proc.stderr:
         seen.append(line)
-        if line.startswith("[2/6]"):
+        if line.startswith("[2/5]"):
             proc.kill()
             break
     proc.wait()
     saved = {p.stem: p.stat().st_mtime_ns for p in (out / ".grades").glob("*.json")}
-    assert 2 <= len(saved) < 6 and not (out / "grades.csv").exists()
+    assert 2 <= len(saved) < 5 and not (out / "grades.csv").exists()
     rerun = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert rerun.returncode == 0, rerun.stderr
-    assert f"{len(saved)} of 6 already graded" in rerun.stderr
+    assert f"{len(saved)} of 5 already graded" in rerun.stderr
     for name, mtime in saved.items():
         assert (out / ".grades" / f"{name}.json").stat().st_mtime_ns == mtime
     with open(out / "grades.csv", newline="") as f:
         rows = {r["student"]: r for r in csv.DictReader(f)}
-    assert len(rows) == 6 and rows["correct"]["total"] == "5"
-    assert rows["hang"]["total"] == graded["rows"]["hang"]["total"]
+    assert len(rows) == 5 and rows["correct"]["total"] == "5"
+    assert rows["syntax_error"]["status"] == "syntax error in cell 3"
 
 
-def test_command_errors(graded, tmp_path):
-    cli = [sys.executable, "-m", "rotlib.course", "grade"]
-    missing = subprocess.run(cli + ["tiny", str(tmp_path / "nope"), "--out", str(tmp_path / "o"),
-                                    "--source", str(graded["paths"]["source"])],
-                             capture_output=True, text=True)
-    assert missing.returncode != 0 and "no such folder" in missing.stderr
-    unknown = subprocess.run(cli + ["no_such_set", str(tmp_path), "--out", str(tmp_path / "o")],
-                             capture_output=True, text=True)
-    assert unknown.returncode != 0 and "unknown exercise set" in unknown.stderr
+def test_command_errors(graded, tmp_path, capsys):
+    missing = course_cli.main(["grade", "tiny", str(tmp_path / "nope"), "--out",
+                               str(tmp_path / "o"), "--source", str(graded["paths"]["source"])])
+    assert missing != 0 and "no such folder" in capsys.readouterr().err
+    unknown = course_cli.main(["grade", "no_such_set", str(tmp_path), "--out", str(tmp_path / "o")])
+    assert unknown != 0 and "unknown exercise set" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
 
 

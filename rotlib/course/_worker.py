@@ -75,6 +75,7 @@ def _stop(signum, frame):
 
 def serve():
     """Worker main loop: warm imports, then one job per stdin line, one reply per job."""
+    from . import graded  # noqa: F401 -- first: it makes nbformat's import cheap
     import pytest  # noqa: F401 -- imported once here, inherited by every fork
     import nbval.plugin  # noqa: F401
     import nbformat  # noqa: F401

@@ -14,9 +14,13 @@ notebook: cells are rebuilt from their source alone, with no stored outputs.
 """
 import json
 import re
+import sys
 from dataclasses import dataclass, field
 
-import nbformat
+# jsonschema (under nbformat) compiles an IRI grammar when imported, 2 s of CPU here, for a
+# string format the notebook schema never uses: leave that optional module out.
+sys.modules.setdefault("rfc3987_syntax", None)
+import nbformat  # noqa: E402
 
 _ROLE_LINE = re.compile(r"\s*#\s*(ANSWER|CHECK|HIDDEN)\s+([A-Za-z_][A-Za-z0-9_]*)")
 KERNEL_NAME = "rotlib-grader"
