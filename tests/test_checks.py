@@ -5,6 +5,7 @@ import contextlib
 import io
 import json
 import linecache
+import re
 from pathlib import Path
 
 import numpy as np
@@ -75,7 +76,9 @@ def test_five_sets_with_four_to_eight_parts(exercise):
     assert 4 <= len(exercise.parts) <= 8
     assert all(p.points > 0 for p in exercise.parts)
     intro = exercise.notebook.cells[0].source
-    assert "Practises" in intro and "../../notebooks/0" in intro
+    assert "Practises" in intro
+    links = re.findall(r"\(\.\./\.\./(notebooks/[\w.]+\.ipynb)\)", intro)
+    assert links and all((EXERCISES.parent / link).exists() for link in links), links
 
 
 def test_source_answers_get_full_marks(exercise):
