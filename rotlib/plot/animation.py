@@ -80,6 +80,8 @@ def animate_sequence(steps, frames_per_step=6, degrees=False, interval=120, size
     items = interpolated_frames(steps, int(frames_per_step), degrees)
     fig = plt.figure(figsize=(size, size), dpi=dpi)
     ax = new_axes3d(fig.add_subplot(projection="3d"))
+    for set_labels in (ax.set_xticklabels, ax.set_yticklabels, ax.set_zticklabels):
+        set_labels([])  # every frame redraws every text: fewer texts, faster embedding
     draw_frame(ax, np.eye(3), label=0, alpha=0.25, linestyle="--")
     drawn = []
 
