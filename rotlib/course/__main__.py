@@ -1,16 +1,25 @@
 """``python -m rotlib.course {release,grade} ...``: the teacher's two commands."""
 import argparse
+import importlib
 import sys
+
+# command -> (module, one-line help); a command's module is imported only when it runs, so
+# `release` does not pay for the grader's imports (pytest, nbval, jupyter_client).
+COMMANDS = {
+    "release": (".release", "write the student notebooks exercises/release/NAME.ipynb"),
+    "grade": (".grade", "grade SUBMISSIONS/<student>.ipynb against an exercise set"),
+}
 
 
 def main(argv=None):
+    argv = sys.argv[1:] if argv is None else list(argv)
     parser = argparse.ArgumentParser(prog="python -m rotlib.course", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-
-    from . import release, grade  # each module adds its own arguments
-    release.add_arguments(sub.add_parser("release", help=release.__doc__.splitlines()[0]))
-    grade.add_arguments(sub.add_parser("grade", help=grade.__doc__.splitlines()[0]))
-
+    chosen = argv[0] if argv and argv[0] in COMMANDS else None
+    for name, (module, help_text) in COMMANDS.items():
+        command = sub.add_parser(name, help=help_text, description=help_text)
+        if name == chosen:
+            importlib.import_module(module, __package__).add_arguments(command)
     args = parser.parse_args(argv)
     return args.func(args)
 
