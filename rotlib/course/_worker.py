@@ -44,16 +44,16 @@ def _run_child(job):
 
 
 def _wait(pid, timeout):
-    """Exit code of child `pid`, or None if it was still running after `timeout` seconds."""
+    """(exit code or None if still running after `timeout` seconds, CPU seconds used)."""
     fd = os.pidfd_open(pid)
     try:
         ready = select.select([fd], [], [], timeout)[0]
     finally:
         os.close(fd)
     if not ready:
-        return None
-    _, status = os.waitpid(pid, 0)
-    return os.waitstatus_to_exitcode(status)
+        return None, None
+    _, status, usage = os.wait4(pid, 0)
+    return os.waitstatus_to_exitcode(status), usage.ru_utime + usage.ru_stime
 
 
 def run_job(job):
@@ -62,9 +62,9 @@ def run_job(job):
     pid = os.fork()
     if pid == 0:
         _run_child(job)
-    code = _wait(pid, job["timeout"])
+    code, cpu = _wait(pid, job["timeout"])
     sandbox.kill_tree(os.getpid(), include_self=False)
-    return {"returncode": code, "timed_out": code is None,
+    return {"returncode": code, "timed_out": code is None, "cpu": cpu and round(cpu, 3),
             "seconds": round(time.monotonic() - start, 3)}
 
 

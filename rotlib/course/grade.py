@@ -228,8 +228,10 @@ def _judge(exercise, student, graded, marker, records, reply, options):
         else:
             verdicts[part_id] = _verdict(part, _emitted(record.get("stdout"), marker),
                                          graded.python_source)
-    return _result(exercise, student, verdicts, "; ".join(problems[:2]) or "ok",
-                   problems, notes)
+    result = _result(exercise, student, verdicts, "; ".join(problems[:2]) or "ok",
+                     problems, notes)
+    result["cpu"] = reply.get("cpu")  # seconds of CPU: pytest, nbval and the kernel
+    return result
 
 
 def _verdict(part, emitted, student_source):
@@ -345,6 +347,7 @@ def grade_all(exercise, files, outdir, options, jobs):
     try:
         for student, result, seconds in _run_parallel(exercise, todo, options, jobs):
             result["unsandboxed"] = not sandbox.landlock_abi()
+            result["seconds"] = round(seconds, 3)
             store.save(student, files[student], result)
             results[student] = result
             progress.done(student, result["status"], seconds)
