@@ -512,6 +512,14 @@ class EulerLaws:
         with pytest.raises(ValueError):
             self.inverse(np.eye(3), branch=branch)
 
+    @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+    def test_non_finite_angles_are_an_error(self, bad):
+        # nothing returns NaN silently
+        with pytest.raises(ValueError):
+            self.forward(0.1, bad, 0.3)
+        with pytest.raises(ValueError):
+            self.forward(np.array([0.1, 0.2]), np.array([0.3, bad]), 0.0)
+
     def test_single_matrix_gives_three_angles(self):
         A = self.inverse(self.reference(0.1, 0.2, 0.3))
         assert isinstance(A, np.ndarray) and A.shape == (3,) and A.dtype == np.float64

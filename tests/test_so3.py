@@ -122,6 +122,14 @@ def test_nearest_rotation_batch(batch):
     assert frobenius(Q, batch).max() <= 1e-14
 
 
+@pytest.mark.parametrize("M", [np.full((3, 3), np.nan), np.where(E == 1, np.inf, 0.0),
+                               np.ones((2, 2)), np.ones(3)])
+def test_nearest_rotation_rejects_what_has_no_nearest_rotation(M):
+    # nothing returns NaN silently; a wrong shape is an error
+    with pytest.raises(ValueError):
+        rl.nearest_rotation(M)
+
+
 # --- checks on matrix inputs ----------------------------------------------------------------
 
 @pytest.fixture(params=list(INVERSES), ids=list(INVERSES))

@@ -100,6 +100,11 @@ def test_compose_twin_matches_numeric(n):
         np.testing.assert_allclose(evaluate(M, symbols, values), numeric, atol=1e-14)
 
 
+def test_compose_twin_in_degrees_is_exact():
+    M = rs.compose([("z", 90, "current"), ("x", 90, "current")], degrees=True)
+    assert M == sp.Matrix([[0, 0, 1], [1, 0, 0], [0, 1, 0]])
+
+
 def test_compose_twin_of_nothing_is_the_identity():
     assert rs.compose([]) == sp.eye(3)
 
