@@ -124,6 +124,8 @@ def submissions(paths):
         "forbidden": solved(zyz="    return rl.matrix_to_zyz(R, branch=branch)"),
         "forbidden_alias": insert(solved(zyz="    return m2z(R, branch=branch)"), 2,
                                   "from rotlib import matrix_to_zyz as m2z"),
+        "forbidden_in_magic": insert(solved(zyz="    return m2z(R, branch=branch)"), 2,
+                                     "%%capture\nimport rotlib\nm2z = rotlib.matrix_to_zyz"),
         "one_branch": solved(zyz=wrong_zyz_branch),
         "singular_unhandled": solved(zyz=general_only),
         "helper_cell": insert(solved(zyz="    return helper(R, branch)"), 4,
@@ -279,7 +281,7 @@ def test_classic_mistakes_are_named(graded, student, fixed, zyz, phrase):
     assert phrase in feedback(graded, student).lower()
 
 
-@pytest.mark.parametrize("student", ["forbidden", "forbidden_alias"])
+@pytest.mark.parametrize("student", ["forbidden", "forbidden_alias", "forbidden_in_magic"])
 def test_forbidden_functions_score_zero(graded, student):
     assert points(graded, student) == (2, 0, 2)
     text = feedback(graded, student)

@@ -12,6 +12,7 @@ is replaced right after the part's answer cell and the student's cells that foll
 Nothing the submission says about outputs, tags, metadata or kernelspec reaches the graded
 notebook: cells are rebuilt from their source alone, with no stored outputs.
 """
+import ast
 import json
 import re
 import sys
@@ -51,19 +52,29 @@ class Graded:
 
     @property
     def python_source(self):
-        """The student's cells that can run, as one Python source (IPython syntax such as
-        ``%time`` translated): what is scanned for forbidden functions. A cell that does not
-        compile never runs, so it cannot call anything and is left out."""
-        from IPython.core.inputtransformer2 import TransformerManager
-        transform, kept = TransformerManager().transform_cell, []
-        for source in self.student_sources:
-            try:
-                python = transform(source)
-                compile(python, "<cell>", "exec", dont_inherit=True)
-            except (SyntaxError, ValueError):
-                continue
-            kept.append(python)
-        return "\n".join(kept)
+        """The student's cells that can run, as one Python source: what is scanned for
+        forbidden functions. IPython syntax is translated, and the code inside magics
+        (``%time f(R)``, ``%%capture`` cells) is scanned too. A cell that does not compile
+        never runs, so it cannot call anything and is left out."""
+        return "\n".join(filter(None, (_as_python(s) for s in self.student_sources)))
+
+
+def _as_python(source, depth=0):
+    """`source` (IPython syntax) as Python, followed by the Python inside its magics; ""
+    if it does not compile."""
+    from IPython.core.inputtransformer2 import TransformerManager
+    try:
+        python = TransformerManager().transform_cell(source)
+        tree = ast.parse(python)
+    except (SyntaxError, ValueError):
+        return ""
+    inner = []
+    for node in ast.walk(tree):
+        if (depth < 3 and isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
+                and node.func.attr in ("run_line_magic", "run_cell_magic")):
+            args = [a.value for a in node.args[1:] if isinstance(a, ast.Constant)]
+            inner += [_as_python(str(a), depth + 1) for a in args]
+    return "\n".join([python, *filter(None, inner)])
 
 
 class Unreadable(Exception):
