@@ -137,6 +137,7 @@ def submissions(paths):
         "hang_in_function": solved(zyz="    while True:\n        pass"),
         "exit_in_zyz_cell": insert(solved(), 4, "import os\nos._exit(1)"),
         "segfault": insert(solved(), 4, "import ctypes\nctypes.string_at(0)"),
+        "memory_hog": insert(solved(), 2, "hog = bytearray(16 << 30)"),
         "syntax_error": with_cells(solved(), c2="# ANSWER fixed\nR_fixed = = 1"),
         "empty": b"",
         "not_json": b"{\"cells\": [",
@@ -318,6 +319,11 @@ def test_broken_files(graded, student, status):
     assert graded["rows"][student]["status"] == status
     assert points(graded, student)[0] == 0
     assert status.lower() in feedback(graded, student).lower()
+
+
+def test_memory_is_capped(graded):
+    assert points(graded, "memory_hog") == (2, 3, 5)
+    assert graded["rows"]["memory_hog"]["status"] == "MemoryError in cell 3"
 
 
 def test_syntax_error_costs_only_its_part(graded):

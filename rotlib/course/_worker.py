@@ -36,6 +36,7 @@ def _run_child(job):
         os.environ.update(job["env"])
         tempfile.tempdir = None  # forget the worker's cached temp folder: use the job's TMPDIR
         signal.signal(signal.SIGINT, signal.SIG_DFL)
+        sandbox.limit_resources()  # a kernel flooding its output must not starve the machine
         import pytest
         code = int(pytest.main(job["args"]))
     except BaseException:  # noqa: BLE001 -- whatever happens, the child must exit here

@@ -4,7 +4,8 @@ The grader runs every submission in a fresh scratch folder under the system temp
 student's kernel is started by :func:`kernel_main` (the ``argv`` of the kernelspec the grader
 writes), which confines it with Landlock before ipykernel starts:
 
-- it may write only inside its own scratch folder (and ``/dev/null``, ``/dev/shm``);
+- it may write only inside its own scratch folder (and ``/dev/null``), files of at most
+  :data:`MAX_FILE` bytes, and use at most :data:`MAX_MEMORY` bytes of memory;
 - it may read only what Python, numpy and rotlib need (the interpreter's prefix, system
   libraries, ``/etc``, ``/proc``, ``/sys``, the rotlib package) and its scratch folder: not the
   exercise sources, not the other submissions, not the grader's output folder;
@@ -32,6 +33,12 @@ _PR_SET_PDEATHSIG = 1
 _EXECUTE, _WRITE_FILE, _READ_FILE, _READ_DIR = 1 << 0, 1 << 1, 1 << 2, 1 << 3
 _READ = _READ_FILE | _READ_DIR
 _SCOPE_SIGNAL = 1 << 1  # ABI 6: no signals to processes outside the domain
+
+MAX_MEMORY = 4 << 30
+"""Address-space limit of a student's kernel (and of the pytest process that collects its
+output): a runaway allocation fails with MemoryError instead of starving the machine."""
+MAX_FILE = 256 << 20
+"""Largest file a student's kernel may write (its scratch folder is deleted afterwards)."""
 
 
 def _fs_access(abi):
@@ -131,8 +138,23 @@ def kernel_rules(scratch):
     rules = [(p, "rx") for p in sorted(prefixes) + system]
     rules += [(p, "r") for p in ["/etc", "/proc", "/sys", "/dev/urandom", "/dev/random",
                                  "/dev/zero", rotlib_dir]]
-    rules += [(p, "rw") for p in ["/dev/null", "/dev/shm", scratch]]
+    rules += [(p, "rw") for p in ["/dev/null", scratch]]
     return rules
+
+
+def limit_resources(file_size=False):
+    """Cap this process's memory (:data:`MAX_MEMORY`) and, with `file_size`, the size of
+    the files it writes (:data:`MAX_FILE`)."""
+    import resource
+    limits = [(resource.RLIMIT_AS, MAX_MEMORY)] + [(resource.RLIMIT_FSIZE, MAX_FILE)] * file_size
+    for which, value in limits:
+        soft, hard = resource.getrlimit(which)
+        if hard != resource.RLIM_INFINITY:
+            value = min(value, hard)
+        try:
+            resource.setrlimit(which, (value, hard))
+        except (ValueError, OSError):
+            pass
 
 
 def kernel_main(argv=None):
@@ -144,6 +166,7 @@ def kernel_main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     scratch, kernel_args = os.path.realpath(argv[0]), argv[1:]
     from ipykernel import kernelapp  # before Landlock: imports need no write access anyway
+    limit_resources(file_size=True)
     try:
         restrict(kernel_rules(scratch))
     except OSError as exc:
