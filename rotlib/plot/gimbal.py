@@ -129,13 +129,15 @@ def draw_gimbal(ax, phi, theta, psi, convention="zyz", degrees=False, title=None
     return ax
 
 
-def plot_gimbal_lock(pairs=((60, 0), (30, 30), (0, 60)), thetas=(0, 45), convention="zyz",
+def plot_gimbal_lock(pairs=((90, -30), (0, 60), (-90, 150)), thetas=(0, 45), convention="zyz",
                      degrees=True):
     """A fixed grid of panels: same ``phi + psi``, singular vs regular theta.
 
     Row r uses ``theta = thetas[r]``; column c uses ``(phi, psi) = pairs[c]``.  With the
     default pairs (all with ``phi + psi = 60°``) the top row (theta = 0) shows one and the same
-    frame three times, the bottom row (theta = 45°) three different frames.
+    frame three times, the bottom row (theta = 45°) three different frames.  (The default
+    phi keep the second axis, at azimuth phi + 90°, out of the default line of sight, along
+    which it would shrink to a dot.)
 
     Parameters
     ----------
@@ -203,7 +205,7 @@ def gimbal_explorer(convention="zyz"):
     slider = dict(min=-180.0, max=180.0, step=5.0, continuous_update=False)
     return widgets.interactive(
         _explorer_plot(convention),
-        phi=widgets.FloatSlider(value=30.0, description="φ (deg)", **slider),
+        phi=widgets.FloatSlider(value=60.0, description="φ (deg)", **slider),
         theta=widgets.FloatSlider(value=theta_start, description="θ (deg)", **slider),
         psi=widgets.FloatSlider(value=30.0, description="ψ (deg)", **slider),
     )
