@@ -287,6 +287,8 @@ def test_forbidden_functions_score_zero(graded, student):
     assert points(graded, student) == (2, 0, 2)
     text = feedback(graded, student)
     assert "rotlib.matrix_to_zyz" in text and "not to call" in text
+    cell = {"forbidden": 5, "forbidden_alias": 3, "forbidden_in_magic": 3}[student]
+    assert f"(cell {cell}, line " in text
 
 
 def test_student_helper_cells_run_in_order(graded):

@@ -16,6 +16,7 @@ import hashlib
 import json
 import os
 import queue
+import re
 import secrets
 import statistics
 import sys
@@ -226,23 +227,30 @@ def _judge(exercise, student, graded, marker, records, reply, options):
             verdicts[part_id] = (0.0, f"Not graded: your notebook stopped before this part "
                                       f"could be checked ({reason}).", None)
         else:
-            verdicts[part_id] = _verdict(part, _emitted(record.get("stdout"), marker),
-                                         graded.python_source)
+            verdicts[part_id] = _verdict(part, _emitted(record.get("stdout"), marker), graded)
     result = _result(exercise, student, verdicts, "; ".join(problems[:2]) or "ok",
                      problems, notes)
     result["cpu"] = reply.get("cpu")  # seconds of CPU: pytest, nbval and the kernel
     return result
 
 
-def _verdict(part, emitted, student_source):
+def _verdict(part, emitted, graded):
     """(score in points, message, mistake) from the part's checker, run here; the checker
-    also scans `student_source` for the part's forbidden functions."""
+    also scans the student's cells for the part's forbidden functions."""
     try:
-        v = part.plan.judge(emitted, part.hidden, student_source)
+        v = part.plan.judge(emitted, part.hidden, graded.python_source)
         score = min(max(float(v.score), 0.0), 1.0)
-        return round(score * part.points, 4), str(v.message), v.mistake
+        return round(score * part.points, 4), _cell_lines(str(v.message), graded), v.mistake
     except Exception as exc:  # a checker bug must not cost the other parts
         return 0.0, f"Your answer could not be checked ({type(exc).__name__}).", None
+
+
+def _cell_lines(message, graded):
+    """`message` with "(line N)" of the joined source told as "(cell K, line M)"."""
+    def where(match):
+        cell, line = graded.cell_of_line(int(match.group(1)))
+        return f"(cell {cell}, line {line})" if cell else match.group(0)
+    return re.sub(r"\(line (\d+)\)", where, message)
 
 
 def _problems(graded, cells, final, started, reply, options):

@@ -47,7 +47,7 @@ class Graded:
     notebook: object
     probes: dict = field(default_factory=dict)      # code cell index -> part id
     origin: dict = field(default_factory=dict)      # code cell index -> submission cell number
-    student_sources: list = field(default_factory=list)
+    student_cells: list = field(default_factory=list)  # (submission cell number, source)
     notes: dict = field(default_factory=dict)       # part id -> remarks for the feedback
 
     @property
@@ -56,7 +56,20 @@ class Graded:
         forbidden functions. IPython syntax is translated, and the code inside magics
         (``%time f(R)``, ``%%capture`` cells) is scanned too. A cell that does not compile
         never runs, so it cannot call anything and is left out."""
-        return "\n".join(filter(None, (_as_python(s) for s in self.student_sources)))
+        return "\n".join(python for _, python in self._python_cells())
+
+    def _python_cells(self):
+        cells = ((number, _as_python(source)) for number, source in self.student_cells)
+        return [(number, python) for number, python in cells if python]
+
+    def cell_of_line(self, line):
+        """(submission cell number, line in that cell) of `line` of :attr:`python_source`."""
+        for number, python in self._python_cells():
+            n = python.count("\n") + 1
+            if line <= n:
+                return number, line
+            line -= n
+        return None, line
 
 
 def _as_python(source, depth=0):
@@ -191,7 +204,7 @@ def build(submission, parts, marker):
         add_probes(index)
         if kind != "check":
             graded.origin[len(cells)] = number
-            graded.student_sources.append(_source(cell))
+            graded.student_cells.append((number, _source(cell)))
             cells.append(nbformat.v4.new_code_cell(_source(cell)))
     add_probes(len(code))
     for part in parts:
