@@ -9,11 +9,13 @@ import matplotlib.pyplot as plt
 AXIS_NAMES = ("x", "y", "z")
 AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
 
-_SUBSCRIPTS = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
+# Unicode has subscripts for the digits and for some letters only (no "b", for one)
+_SUBSCRIPTS = str.maketrans("0123456789aehijklmnoprstuvx", "₀₁₂₃₄₅₆₇₈₉ₐₑₕᵢⱼₖₗₘₙₒₚᵣₛₜᵤᵥₓ")
 
 
 def subscript(label):
-    """Return `label` with its digits as Unicode subscripts ("1" -> "₁").
+    """Return `label` as a subscript: Unicode where it exists ("1" -> "₁", "a" -> "ₐ"),
+    else matplotlib mathtext ("b" -> "$_{b}$"), so frames o_a, o_b are labelled x_a, y_b.
 
     Parameters
     ----------
@@ -24,7 +26,11 @@ def subscript(label):
     -------
     str
     """
-    return str(label).translate(_SUBSCRIPTS)
+    label = str(label)
+    sub = label.translate(_SUBSCRIPTS)
+    if all(c not in sub for c in label if c.isalnum()):
+        return sub
+    return f"$_{{{label}}}$"
 
 
 def draw_frame(ax, R, origin=(0, 0, 0), label="", length=1.0, alpha=1.0, linestyle="-"):
