@@ -223,7 +223,8 @@ def _judge(exercise, student, graded, marker, records, reply, options):
         part = next(p for p in exercise.parts if p.id == part_id)
         record = cells.get(index)
         if record is None or record["outcome"] in ("timeout", "kernel died"):
-            reason = problems[0] if problems else "it did not run"
+            stops = [p for p in problems if p.startswith(("timed out", "kernel"))]
+            reason = (stops or problems or ["it did not run"])[0]
             verdicts[part_id] = (0.0, f"Not graded: your notebook stopped before this part "
                                       f"could be checked ({reason}).", None)
         else:

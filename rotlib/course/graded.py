@@ -13,9 +13,11 @@ Nothing the submission says about outputs, tags, metadata or kernelspec reaches 
 notebook: cells are rebuilt from their source alone, with no stored outputs.
 """
 import ast
+import functools
 import json
 import re
 import sys
+import warnings
 from dataclasses import dataclass, field
 
 # jsonschema (under nbformat) compiles an IRI grammar when imported, 2 s of CPU here, for a
@@ -56,15 +58,16 @@ class Graded:
         forbidden functions. IPython syntax is translated, and the code inside magics
         (``%time f(R)``, ``%%capture`` cells) is scanned too. A cell that does not compile
         never runs, so it cannot call anything and is left out."""
-        return "\n".join(python for _, python in self._python_cells())
+        return "\n".join(python for _, python in self._python_cells)
 
+    @functools.cached_property
     def _python_cells(self):
         cells = ((number, _as_python(source)) for number, source in self.student_cells)
         return [(number, python) for number, python in cells if python]
 
     def cell_of_line(self, line):
         """(submission cell number, line in that cell) of `line` of :attr:`python_source`."""
-        for number, python in self._python_cells():
+        for number, python in self._python_cells:
             n = python.count("\n") + 1
             if line <= n:
                 return number, line
@@ -112,8 +115,10 @@ def read_submission(data):
     if not isinstance(raw, dict) or not isinstance(raw.get("cells", raw.get("worksheets")), list):
         raise Unreadable("not a notebook")
     try:
-        nb = nbformat.reads(json.dumps(raw), as_version=4)
-        nbformat.validate(nb)
+        with warnings.catch_warnings():  # a 4.5 notebook without cell ids: fixed, not news
+            warnings.simplefilter("ignore")
+            nb = nbformat.reads(json.dumps(raw), as_version=4)
+            nbformat.validate(nb)
     except Exception:  # nbformat raises many kinds on malformed input
         raise Unreadable("invalid notebook") from None
     return nb
