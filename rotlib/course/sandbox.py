@@ -82,8 +82,9 @@ def restrict(rules):
     Parameters
     ----------
     rules : list of (path, str)
-        Paths and their rights: ``"r"`` read, ``"rx"`` read and execute, ``"rw"`` read and
-        write (everything: create, remove, truncate). Missing paths are skipped.
+        Paths and their rights: ``"d"`` list folders (not read files), ``"r"`` read,
+        ``"rx"`` read and execute, ``"rw"`` read and write (everything: create, remove,
+        truncate). Missing paths are skipped.
 
     Returns
     -------
@@ -99,7 +100,7 @@ def restrict(rules):
     if abi < 1:
         raise OSError("Landlock is not available in this Linux kernel")
     everything = _fs_access(abi)
-    rights = {"r": _READ, "rx": _READ | _EXECUTE, "rw": everything & ~_EXECUTE}
+    rights = {"d": _READ_DIR, "r": _READ, "rx": _READ | _EXECUTE, "rw": everything & ~_EXECUTE}
     attr = _RulesetAttr(everything, 0, _SCOPE_SIGNAL if abi >= 6 else 0)
     size = ctypes.sizeof(_RulesetAttr) if abi >= 6 else 8
     fd = _check(_libc.syscall(_SYS_CREATE_RULESET, ctypes.byref(attr), ctypes.c_size_t(size),
@@ -139,6 +140,8 @@ def kernel_rules(scratch):
     rules += [(p, "r") for p in ["/etc", "/proc", "/sys", "/dev/urandom", "/dev/random",
                                  "/dev/zero", rotlib_dir]]
     rules += [(p, "rw") for p in ["/dev/null", scratch]]
+    # imports search PYTHONPATH folders: let them be listed, their files stay unreadable
+    rules += [(p, "d") for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
     return rules
 
 
