@@ -279,7 +279,7 @@ def _error_panel(ax, d, R, kind, label):
         failed = np.isnan(err)
         if failed.any():  # the formula gave no answer at all (x/0): mark it at the top
             ax.loglog(d[failed], np.full(failed.sum(), NAN_HEIGHT), "x", color="tab:red",
-                      markersize=5, label=f"{name}: NaN or inf (division by 0)")
+                      markersize=5, label="no answer (NaN: 0/0)")
     ax.axhline(np.finfo(float).eps, color="k", linestyle="--", linewidth=1,
                label=r"machine $\varepsilon \approx 2.2\cdot 10^{-16}$")
     ax.set_xlabel("distance of $\\theta$ from the singular value (rad)")
