@@ -23,6 +23,8 @@ settings.register_profile(
     # strategies do not depend on the class, which is what this health check guards against
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.differing_executors],
 )
+# a deeper local search: HYPOTHESIS_PROFILE=thorough python3 -m pytest tests/test_rpy.py
+settings.register_profile("thorough", settings.get_profile("rotlib"), max_examples=1000)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "rotlib"))
 
 # after the profile is loaded: the strategies module decorates tests with @settings
