@@ -10,6 +10,7 @@ import csv
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 import time
@@ -431,6 +432,28 @@ def test_command_errors(graded, tmp_path, capsys):
     unknown = course_cli.main(["grade", "no_such_set", str(tmp_path), "--out", str(tmp_path / "o")])
     assert unknown != 0 and "unknown exercise set" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def test_shards_merge_without_regrading(graded, tmp_path, capsys):
+    """Two machines grade half the class each; their outputs, copied into one folder and
+    graded again, give the full table and nothing is graded twice."""
+    paths, merged = graded["paths"], tmp_path / "merged"
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    for name in ["correct", "blank", "transposed", "post_multiplied", "one_branch"]:
+        (subs / f"{name}.ipynb").write_bytes((paths["subs"] / f"{name}.ipynb").read_bytes())
+    common = ["--source", str(paths["source"]), "--cell-timeout", str(CELL_TIMEOUT),
+              "--timeout", str(NB_TIMEOUT)]
+    for k in (1, 2):
+        assert course_cli.main(["grade", "tiny", str(subs), "--out", str(tmp_path / f"m{k}"),
+                                "--shard", f"{k}/2", *common]) == 0
+        shutil.copytree(tmp_path / f"m{k}", merged, dirs_exist_ok=True)
+    capsys.readouterr()
+    assert course_cli.main(["grade", "tiny", str(subs), "--out", str(merged), *common]) == 0
+    assert "5 of 5 already graded" in capsys.readouterr().err
+    with open(merged / "grades.csv", newline="") as f:
+        rows = {r["student"]: r for r in csv.DictReader(f)}
+    assert len(rows) == 5 and rows["transposed"]["total"] == "3"
 
 
 def test_gradescope_results(graded, tmp_path):

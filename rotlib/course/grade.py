@@ -48,8 +48,13 @@ def add_arguments(parser):
     parser.add_argument("--source", help="instructor notebook to use instead of the set's")
     parser.add_argument("--gradescope", action="store_true",
                         help="grade the one notebook in --submission-dir, write --results")
-    parser.add_argument("--submission-dir", default="/autograder/submission")
-    parser.add_argument("--results", default="/autograder/results/results.json")
+    parser.add_argument("--shard", metavar="K/N",
+                        help="grade only the K-th of N shares of the class (split by a hash "
+                             "of the student id), e.g. on machine 2 of 4: --shard 2/4")
+    parser.add_argument("--submission-dir", default="/autograder/submission",
+                        help="with --gradescope: where the submission is")
+    parser.add_argument("--results", default="/autograder/results/results.json",
+                        help="with --gradescope: the results.json to write")
     parser.set_defaults(func=run)
 
 
@@ -62,7 +67,7 @@ def run(args):
             return gradescope.run(args, exercise)
         if not args.submissions or not args.out:
             raise UsageError("give SUBMISSIONS and --out (or --gradescope)")
-        files = submissions_in(args.submissions)
+        files = shard(submissions_in(args.submissions), args.shard)
     except UsageError as exc:
         print(f"grade: {exc}", file=sys.stderr)
         return 2
@@ -127,6 +132,20 @@ def submissions_in(folder):
     if not folder.is_dir():
         raise UsageError(f"no such folder: {folder}")
     return {p.stem: p for p in sorted(folder.glob("*.ipynb")) if not p.name.startswith(".")}
+
+
+def shard(files, spec):
+    """The students of share K of N (``spec = "K/N"``; None: everyone)."""
+    if not spec:
+        return files
+    try:
+        k, n = (int(x) for x in spec.split("/"))
+        assert 1 <= k <= n
+    except (ValueError, AssertionError):
+        raise UsageError(f"--shard takes K/N with 1 <= K <= N, not {spec!r}") from None
+    def share(student):
+        return int(hashlib.sha256(student.encode()).hexdigest(), 16) % n + 1
+    return {s: p for s, p in files.items() if share(s) == k}
 
 
 # ---------------------------------------------------------------------------------------
