@@ -189,6 +189,7 @@ def _execute(graded, root, options, worker):
             "--noconftest", "-p", "no:cacheprovider", "-p", "no:stepwise",
             "--nbval-kernel-name", graded_nb.KERNEL_NAME,
             "--nbval-cell-timeout", f"{options.cell_timeout:g}",
+            "--nbval-kernel-startup-timeout", "20",
             "--rotlib-plan", str(root / "plan.json")]
     job = {"cwd": str(root), "log": str(root / "pytest.log"), "args": args,
            "env": _environment(root, kernel_dir), "timeout": options.timeout}
