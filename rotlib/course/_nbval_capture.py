@@ -31,6 +31,7 @@ class _Recorder:
         self._lock = threading.Lock()
 
     def write(self, **record):
+        """Append `record` (with a timestamp) as one JSON line, flushed at once."""
         with self._lock:
             record["t"] = round(time.monotonic(), 3)
             self._file.write(json.dumps(record) + "\n")
@@ -53,10 +54,12 @@ _state = None
 
 
 def pytest_addoption(parser):
+    """``--rotlib-plan``: without it the plugin does nothing."""
     parser.addoption("--rotlib-plan", default=None, help="grading plan (rotlib grader only)")
 
 
 def pytest_configure(config):
+    """Read the plan and wrap nbval (kernel start, cells, teardown)."""
     global _state
     path = config.getoption("--rotlib-plan")
     if path is None:

@@ -110,6 +110,7 @@ class Worker:
         self._ready = threading.Event()
 
     def wait_ready(self):
+        """Block until the worker has done its imports."""
         if not self._ready.is_set():
             if json.loads(self.proc.stdout.readline() or "{}").get("ready"):
                 self._ready.set()

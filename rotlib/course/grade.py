@@ -87,6 +87,7 @@ class Options:
         self.fork_kernel = fork_kernel
 
     def key(self):
+        """The options as a string, for the results' key."""
         return f"cell={self.cell_timeout:g};nb={self.timeout:g}"
 
 
@@ -99,6 +100,7 @@ class ExerciseSet:
 
     @property
     def max_points(self):
+        """The points of all parts."""
         return sum(p.points for p in self.parts)
 
 
@@ -460,6 +462,7 @@ class _Store:
         return saved["result"]
 
     def save(self, student, path, result):
+        """Write the student's feedback, then the result (atomically, last)."""
         (self.feedback / f"{student}.md").write_text(feedback_text(result), encoding="utf-8")
         tmp = self.dir / f"{student}.json.tmp"
         tmp.write_text(json.dumps({"key": self._key(path), "result": result}), encoding="utf-8")
@@ -475,11 +478,13 @@ class _Progress:
             print(f"grade: {already} of {total} already graded (saved)", file=sys.stderr)
 
     def done(self, student, status, seconds):
+        """One line per graded submission."""
         self.count += 1
         self.times[student] = (seconds, status)
         print(f"[{self.count}/{self.total}] {student} {status} {seconds:.1f}s", file=sys.stderr)
 
     def summary(self, outdir):
+        """The slowest submissions (over twice the median and 2 s), and where the table is."""
         if self.times:
             median = statistics.median(t for t, _ in self.times.values())
             slow = sorted(((t, s, st) for s, (t, st) in self.times.items()
