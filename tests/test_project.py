@@ -1,0 +1,37 @@
+"""The project's promises to a newcomer: the README's commands are the ones CI runs, and
+environment.txt pins every version."""
+import pathlib
+import re
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def readme_commands():
+    text = (ROOT / "README.md").read_text()
+    block = text.split("## The two commands", 1)[1].split("```bash", 1)[1].split("```", 1)[0]
+    return [line for line in block.splitlines() if line and not line.startswith("#")]
+
+
+def test_readme_has_two_commands_lab_and_tests():
+    lab, tests = readme_commands()
+    assert "jupyter lab notebooks/" in lab
+    assert tests.endswith("-m pytest")
+
+
+def test_ci_runs_the_readme_test_command_verbatim():
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert readme_commands()[1] in ci.splitlines()
+
+
+def test_environment_pins_every_requirement():
+    for line in (ROOT / "environment.txt").read_text().splitlines():
+        line = line.split("#", 1)[0].strip()
+        if not line or line == "-e .":
+            continue
+        assert re.fullmatch(r"[A-Za-z0-9_.\-\[\]]+==[0-9][0-9A-Za-z.]*", line), line
+
+
+def test_every_lesson_is_on_the_course_map():
+    text = (ROOT / "README.md").read_text()
+    for nb in sorted((ROOT / "notebooks").glob("*.ipynb")):
+        assert f"notebooks/{nb.name}" in text, f"{nb.name} missing from the README's course map"
