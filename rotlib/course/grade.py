@@ -163,7 +163,7 @@ def grade_file(exercise, student, path, options, worker):
         return _result(exercise, student, {}, str(exc), [], {})
     marker = "@@rotlib-" + secrets.token_hex(16) + "@@"
     graded = graded_nb.build(nb, exercise.parts, marker)
-    with tempfile.TemporaryDirectory(prefix="rotlib-grade-") as root:
+    with tempfile.TemporaryDirectory(prefix="rotlib-grade-", ignore_cleanup_errors=True) as root:
         records, reply = _execute(graded, Path(root), options, worker)
     return _judge(exercise, student, graded, marker, records, reply, options)
 
