@@ -11,6 +11,7 @@ line on stdout.
 import json
 import os
 import select
+import shutil
 import signal
 import subprocess
 import sys
@@ -57,8 +58,12 @@ def _wait(pid, timeout):
     return os.waitstatus_to_exitcode(status), usage.ru_utime + usage.ru_stime
 
 
+_current = {}  # the job running now, for _stop
+
+
 def run_job(job):
     """Run one job in a forked child; kill everything it left behind; report."""
+    _current["cwd"] = job["cwd"]
     start = time.monotonic()
     pid = os.fork()
     if pid == 0:
@@ -70,7 +75,10 @@ def run_job(job):
 
 
 def _stop(signum, frame):
+    """The grader is gone: kill the job's processes, remove its scratch folder, exit."""
     sandbox.kill_tree(os.getpid(), include_self=False)
+    if _current.get("cwd"):
+        shutil.rmtree(_current["cwd"], ignore_errors=True)
     os._exit(1)
 
 
