@@ -47,10 +47,10 @@ RAISING_RPY = '''def my_matrix_to_rpy(R):
 # (set, part, wrong answer code, mistake code, words the message must contain)
 MISTAKES = [
     ("composition", "compose_fixed",
-     "R_fixed = rl.rotz(90, degrees=True) @ rl.roty(30, degrees=True) @ rl.rotx(60, degrees=True)",
+     "R_fixed = rl.rotz(120, degrees=True) @ rl.roty(45, degrees=True) @ rl.rotx(-30, degrees=True)",
      "pre_post_swapped", ["post-multiplied", "fixed axis needs pre-multiplication"]),
     ("composition", "compose_current",
-     "R_current = rl.rotx(60, degrees=True) @ rl.roty(30, degrees=True) @ rl.rotz(90, degrees=True)",
+     "R_current = rl.rotx(-30, degrees=True) @ rl.roty(45, degrees=True) @ rl.rotz(120, degrees=True)",
      "pre_post_swapped", ["pre-multiplied", "current axis needs post-multiplication"]),
     ("composition", "compose_mixed",
      "d = np.radians\nR_mixed = rl.rotx(d(30)) @ rl.rotz(d(45)) @ rl.rotz(d(60)) @ rl.roty(d(-20)) @ rl.rotx(d(90))",
@@ -61,7 +61,7 @@ MISTAKES = [
      "        R = R @ S if f == 'fixed' else S @ R\n    return R",
      "pre_post_swapped", ["multiplied where a rotation about a"]),
     ("composition", "undo", "R_undo = R_fixed", "transpose", ["inverse", "R^T was asked"]),
-    ("composition", "compose_fixed", "R_fixed = rl.rotx(60) @ rl.roty(30) @ rl.rotz(90)",
+    ("composition", "compose_fixed", "R_fixed = rl.rotx(-30) @ rl.roty(45) @ rl.rotz(120)",
      "degrees_for_radians", ["degrees where radians"]),
     ("composition", "angle_between",
      "angle_between = np.arccos((np.trace(R_current.T @ R_fixed) - 1) / 2)",
