@@ -456,6 +456,24 @@ def test_shards_merge_without_regrading(graded, tmp_path, capsys):
     assert len(rows) == 5 and rows["transposed"]["total"] == "3"
 
 
+def test_without_landlock_grading_goes_on(graded, tmp_path):
+    subs, out = tmp_path / "subs", tmp_path / "out"
+    subs.mkdir()
+    for name in ["correct", "writes_outside"]:
+        (subs / f"{name}.ipynb").write_bytes((graded["paths"]["subs"] / f"{name}.ipynb").read_bytes())
+    proc = subprocess.run(
+        [sys.executable, "-m", "rotlib.course", "grade", "tiny", str(subs), "--out", str(out),
+         "--source", str(graded["paths"]["source"])], capture_output=True, text=True,
+        env={**os.environ, "ROTLIB_NO_LANDLOCK": "1"}, timeout=120)
+    assert proc.returncode == 0 and "Landlock is not available" in proc.stderr
+    with open(out / "grades.csv", newline="") as f:
+        rows = {r["student"]: r for r in csv.DictReader(f)}
+    assert rows["correct"]["total"] == "5" and rows["correct"]["status"] == "ok"
+    assert "without the Landlock sandbox" in (out / "feedback" / "correct.md").read_text()
+    assert Path("/tmp/PWNED_tmp").exists()  # unconfined indeed: the reason for the warning
+    Path("/tmp/PWNED_tmp").unlink()
+
+
 def test_gradescope_results(graded, tmp_path):
     sub = tmp_path / "submission"
     sub.mkdir()

@@ -196,12 +196,16 @@ def _execute(graded, root, options, worker):
     job = {"cwd": str(root), "log": str(root / "pytest.log"), "args": args,
            "env": _environment(root, kernel_dir), "timeout": options.timeout}
     reply = worker.run(job)
+    error = kernel_dir / "kernel-error.txt"  # written by a kernel that failed to start
+    if error.is_file():
+        reply["kernel_error"] = error.read_text(errors="replace").strip()[-300:]
     return _read_records(results), reply
 
 
 def _environment(root, kernel_dir):
     """The environment of pytest and the kernel: everything points into the scratch folder."""
-    env = {k: os.environ[k] for k in ("PATH", "LANG", "LC_ALL", "PYTHONPATH", "SYSTEMROOT")
+    env = {k: os.environ[k] for k in ("PATH", "LANG", "LC_ALL", "PYTHONPATH", "SYSTEMROOT",
+                                             "ROTLIB_NO_LANDLOCK")
            if k in os.environ}
     env.update(HOME=str(kernel_dir / "home"), TMPDIR=str(kernel_dir / "tmp"),
                IPYTHONDIR=str(kernel_dir / "ipython"), MPLCONFIGDIR=str(kernel_dir / "mpl"),
@@ -254,6 +258,9 @@ def _judge(exercise, student, graded, marker, records, reply, options):
     result = _result(exercise, student, verdicts, "; ".join(problems[:2]) or "ok",
                      problems, notes)
     result["cpu"] = reply.get("cpu")  # seconds of CPU: pytest, nbval and the kernel
+    if not started and reply.get("kernel_error"):  # for the teacher: no student code ran
+        print(f"grade: {student}: the kernel did not start:\n{reply['kernel_error']}",
+              file=sys.stderr)
     return result
 
 

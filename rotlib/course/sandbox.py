@@ -68,8 +68,10 @@ def _check(ret, what):
 
 
 def landlock_abi():
-    """The Landlock ABI version of the running Linux kernel, 0 if Landlock is unavailable."""
-    if not sys.platform.startswith("linux"):
+    """The Landlock ABI version of the running Linux kernel, 0 if Landlock is unavailable
+    (or switched off with the environment variable ``ROTLIB_NO_LANDLOCK=1``, to rehearse a
+    machine without it)."""
+    if not sys.platform.startswith("linux") or os.environ.get("ROTLIB_NO_LANDLOCK"):
         return 0
     ret = _libc.syscall(_SYS_CREATE_RULESET, None, ctypes.c_size_t(0),
                         ctypes.c_uint32(_CREATE_RULESET_VERSION))
@@ -204,6 +206,9 @@ def fork_kernel(cmd, env, cwd):
             for fd in (0, 1, 2):
                 os.dup2(null, fd)
             os.closerange(3, os.sysconf("SC_OPEN_MAX"))
+            # the parent's sys.std* may wrap descriptors just closed (pytest's capture)
+            sys.stdin = open(0, closefd=False)
+            sys.stdout = sys.stderr = open(1, "w", closefd=False)
             import asyncio
             import faulthandler
             faulthandler.disable()
