@@ -12,17 +12,21 @@ import numpy as np
 
 SCALAR = SimpleNamespace(
     atan2=math.atan2, hypot=math.hypot, sqrt=math.sqrt, cos=math.cos, sin=math.sin,
-    abs=abs, max=max, where=lambda cond, a, b: a if cond else b,
+    abs=abs, max=max, all=bool, where=lambda cond, a, b: a if cond else b,
 )
 VECTOR = SimpleNamespace(
     atan2=np.arctan2, hypot=np.hypot, sqrt=np.sqrt, cos=np.cos, sin=np.sin,
-    abs=np.abs, max=lambda *a: np.maximum.reduce(a), where=np.where,
+    abs=np.abs, max=lambda *a: np.maximum.reduce(a), all=np.all, where=np.where,
 )
+
+
+#: the types that take the fast single-rotation path (exact types: a bool is not an angle)
+SCALAR_TYPES = frozenset({float, int, np.float64})
 
 
 def is_scalar(x):
     """True for a plain Python/numpy real scalar (the fast single-rotation path)."""
-    return isinstance(x, (float, int)) and not isinstance(x, bool)
+    return type(x) in SCALAR_TYPES
 
 
 def angles(*values, degrees=False):
@@ -36,7 +40,7 @@ def angles(*values, degrees=False):
     ValueError
         If an angle is not a finite real number, naming the first offender.
     """
-    if all(map(is_scalar, values)):
+    if all(type(v) in SCALAR_TYPES for v in values):
         if not math.isfinite(sum(values)):
             bad = next(v for v in values if not math.isfinite(v))
             raise ValueError(f"angle must be finite, got {bad}")
@@ -76,7 +80,7 @@ def matrix_from_angles(entries, *values, degrees=False):
     m, shape, vals = angles(*values, degrees=degrees)
     if shape is None:
         return np.array(entries(m, *vals), dtype=float).reshape(3, 3)
-    flat = [v.ravel() for v in vals]
+    flat = [v if v.ndim == 1 else v.ravel() for v in vals]   # 1-d views are sliced, not copied
     n = flat[0].size
     out = np.empty((n, 9))
     for start in range(0, n, CHUNK):

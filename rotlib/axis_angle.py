@@ -13,47 +13,60 @@ import math
 
 import numpy as np
 
-from ._backend import SCALAR, VECTOR, is_scalar, matrix_from_angles
+from ._backend import SCALAR_TYPES, is_scalar, matrix_from_angles
 from .so3 import DEFAULT_TOL, apply_to_rotations
 
 _DEFAULT_AXIS = (0.0, 0.0, 1.0)   # θ = 0: the axis is undefined; this is the convention
 
 
-def _unit_axis(k):
-    """Normalise a non-zero 3-vector or a stack of them; return ``(kx, ky, kz)``.
+def _axis_components(k):
+    """Check an axis (or a stack of them) and return its components, not yet normalised.
 
     Python floats for a single axis, arrays of the leading shape for a stack.
-    Raises ValueError for zero, non-finite or wrongly shaped axes.
+    Raises ValueError for non-finite or wrongly shaped axes (zero axes: see _unit).
     """
-    try:
-        k = np.asarray(k, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"axis must be a real 3-vector ({exc})") from None
-    if k.ndim == 0 or k.shape[-1] != 3:
-        raise ValueError(f"axis must have shape (3,) or (..., 3), got {k.shape}")
-    if k.shape == (3,):
-        m, (x, y, z) = SCALAR, k.tolist()
-        scale = max(abs(x), abs(y), abs(z))
-        finite, nonzero = math.isfinite(x + y + z), scale > 0
+    if type(k) in (list, tuple) and len(k) == 3 and all(type(c) in SCALAR_TYPES for c in k):
+        x, y, z = float(k[0]), float(k[1]), float(k[2])      # one axis: no array needed
+        finite = math.isfinite(x + y + z)
     else:
-        m, (x, y, z) = VECTOR, np.moveaxis(k, -1, 0)
-        scale = np.abs(k).max(axis=-1)
-        finite, nonzero = np.isfinite(k).all(), (scale > 0).all()
+        try:
+            k = np.asarray(k, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"axis must be a real 3-vector ({exc})") from None
+        if k.ndim == 0 or k.shape[-1] != 3:
+            raise ValueError(f"axis must have shape (3,) or (..., 3), got {k.shape}")
+        if k.shape == (3,):
+            x, y, z = k.tolist()
+            finite = math.isfinite(x + y + z)
+        else:
+            x, y, z = k[..., 0], k[..., 1], k[..., 2]
+            finite = np.isfinite(k).all()
     if not finite:
         raise ValueError("axis contains non-finite values")
-    if not nonzero:
-        raise ValueError("axis must be non-zero: a zero vector defines no rotation axis")
-    x, y, z = x / scale, y / scale, z / scale          # scaled first: no underflow for tiny k
+    return x, y, z
+
+
+def _unit(m, x, y, z):
+    """(x, y, z) / |(x, y, z)|; ValueError for a zero axis."""
     n = m.sqrt(x * x + y * y + z * z)
+    if not m.all((n > 0) & (n < math.inf)):            # zero, or squares under/overflowed
+        scale = m.max(m.abs(x), m.abs(y), m.abs(z))
+        if not m.all(scale > 0):
+            raise ValueError("axis must be non-zero: a zero vector defines no rotation axis")
+        x, y, z = x / scale, y / scale, z / scale
+        n = m.sqrt(x * x + y * y + z * z)
     return x / n, y / n, z / n
 
 
 def _rodrigues(m, t, kx, ky, kz):
-    c, s = m.cos(t), m.sin(t)
-    v = 2.0 * m.sin(0.5 * t) ** 2                      # vers θ = 1 - c_θ
-    return (kx * kx * v + c, kx * ky * v - kz * s, kx * kz * v + ky * s,
-            kx * ky * v + kz * s, ky * ky * v + c, ky * kz * v - kx * s,
-            kx * kz * v - ky * s, ky * kz * v + kx * s, kz * kz * v + c)
+    kx, ky, kz = _unit(m, kx, ky, kz)
+    sh, ch = m.sin(0.5 * t), m.cos(0.5 * t)
+    s, c = 2.0 * sh * ch, (ch - sh) * (ch + sh)        # s_θ, c_θ from the half angle
+    v = 2.0 * sh * sh                                  # vers θ = 1 - c_θ, no cancellation
+    xv, yv, zv, xs, ys, zs = kx * v, ky * v, kz * v, kx * s, ky * s, kz * s
+    return (kx * xv + c, kx * yv - zs, kx * zv + ys,
+            kx * yv + zs, ky * yv + c, ky * zv - xs,
+            kx * zv - ys, ky * zv + xs, kz * zv + c)
 
 
 def axis_angle_to_matrix(k, theta, degrees=False):
@@ -88,7 +101,7 @@ def axis_angle_to_matrix(k, theta, degrees=False):
     """
     if degrees:                        # only theta: the axis components are not angles
         theta = math.radians(theta) if is_scalar(theta) else np.deg2rad(theta)
-    return matrix_from_angles(_rodrigues, theta, *_unit_axis(k))
+    return matrix_from_angles(_rodrigues, theta, *_axis_components(k))
 
 
 def _axis_angle(r, m):

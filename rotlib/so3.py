@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from ._backend import SCALAR, VECTOR
+from ._backend import CHUNK, SCALAR, VECTOR
 
 #: Default tolerance on ``max |R^T R - I|``: loose enough for matrices a notebook computes
 #: (products carry ~1e-16 noise per entry), tight enough to reject rounded hand-typed ones.
@@ -39,11 +39,6 @@ def _orthonormality(r, m):
     det = (r11 * (r22 * r33 - r23 * r32) - r12 * (r21 * r33 - r23 * r31)
            + r13 * (r21 * r32 - r22 * r31))
     return err, det
-
-
-#: Batches are processed in chunks of this many matrices, so that the nine entry rows and
-#: every temporary stay in cache (about 3x faster than whole-batch passes for 10^6 matrices).
-CHUNK = 8192
 
 
 def apply_to_rotations(R, kernel, tol=DEFAULT_TOL):
