@@ -83,11 +83,9 @@ def apply_to_rotations(R, kernel, tol=DEFAULT_TOL):
         raise NotARotationError(
             f"not a rotation matrix: expected shape (3, 3) or (..., 3, 3), got {R.shape}")
     S = R.shape[:-2]
-    flat = R.reshape(-1, 9)
-    n = len(flat)
+    n = int(np.prod(S))
     out = None
-    for start in range(0, max(n, 1), CHUNK):
-        r = flat[start:start + CHUNK].T.copy()          # nine contiguous rows
+    for start, r in _entry_chunks(R):
         if r.shape[1]:
             err, det = _orthonormality(r, VECTOR)
             if not (err.max() <= tol and det.min() > 0):
@@ -98,6 +96,14 @@ def apply_to_rotations(R, kernel, tol=DEFAULT_TOL):
         for i, v in enumerate(values):
             out[start:start + CHUNK, i] = v
     return out.reshape(S + (out.shape[1],)), S
+
+
+def _entry_chunks(R):
+    """(start, r) per chunk of a stack S+(3, 3): r is the chunk's nine entries as contiguous
+    rows (9, n), so that every pass over them stays in cache. At least one (maybe empty) chunk."""
+    flat = R.reshape(-1, 9)
+    for start in range(0, max(len(flat), 1), CHUNK):
+        yield start, flat[start:start + CHUNK].T.copy()
 
 
 def _raise_for_batch(r, err, det, tol, start, S):
@@ -156,9 +162,12 @@ def is_rotation(R, tol=DEFAULT_TOL):
         return False
     if R.ndim < 2 or R.shape[-2:] != (3, 3):
         return False
+    ok = np.empty(R.shape[:-2], dtype=bool)
+    flat_ok = ok.reshape(-1)
     with np.errstate(invalid="ignore", over="ignore"):
-        err, det = _orthonormality([R[..., i, j] for i in range(3) for j in range(3)], VECTOR)
-        ok = (err <= tol) & (det > 0)
+        for start, r in _entry_chunks(R):
+            err, det = _orthonormality(r, VECTOR)
+            flat_ok[start:start + CHUNK] = (err <= tol) & (det > 0)   # NaN compares False
     return bool(ok) if ok.ndim == 0 else ok
 
 
