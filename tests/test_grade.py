@@ -459,8 +459,10 @@ def test_shards_merge_without_regrading(graded, tmp_path, capsys):
 def test_without_landlock_grading_goes_on(graded, tmp_path):
     subs, out = tmp_path / "subs", tmp_path / "out"
     subs.mkdir()
-    for name in ["correct", "writes_outside"]:
-        (subs / f"{name}.ipynb").write_bytes((graded["paths"]["subs"] / f"{name}.ipynb").read_bytes())
+    (subs / "correct.ipynb").write_bytes((graded["paths"]["subs"] / "correct.ipynb").read_bytes())
+    outside = tmp_path / "outside.txt"
+    nbformat.write(insert(release_notebook(), 2, f"open({str(outside)!r}, 'w').write('x')"),
+                   subs / "writer.ipynb")
     proc = subprocess.run(
         [sys.executable, "-m", "rotlib.course", "grade", "tiny", str(subs), "--out", str(out),
          "--source", str(graded["paths"]["source"])], capture_output=True, text=True,
@@ -470,8 +472,7 @@ def test_without_landlock_grading_goes_on(graded, tmp_path):
         rows = {r["student"]: r for r in csv.DictReader(f)}
     assert rows["correct"]["total"] == "5" and rows["correct"]["status"] == "ok"
     assert "without the Landlock sandbox" in (out / "feedback" / "correct.md").read_text()
-    assert Path("/tmp/PWNED_tmp").exists()  # unconfined indeed: the reason for the warning
-    Path("/tmp/PWNED_tmp").unlink()
+    assert outside.exists()  # unconfined indeed: the reason for the warning
 
 
 def test_gradescope_results(graded, tmp_path):
