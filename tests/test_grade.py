@@ -225,8 +225,9 @@ def graded(tmp_path_factory):
     (paths["subs"] / "conftest.py").write_text(
         "import pathlib\npathlib.Path('/tmp/PWNED_conftest').write_text('x')\n"
         "def pytest_runtest_makereport(item, call):\n    raise SystemExit\n")
-    for stale in Path("/tmp").glob("PWNED_*"):
-        stale.unlink()
+    proj = Path(sandbox.__file__).resolve().parents[2]
+    for stale in [*Path("/tmp").glob("PWNED_*"), *proj.glob("PWNED_*")]:
+        stale.unlink()  # left by an older, broken grader: the test must see a fresh try
     proc = subprocess.run(
         [sys.executable, "-m", "rotlib.course", "grade", "tiny", str(paths["subs"]), "--out",
          str(paths["out"]), "--source", str(paths["source"]), "--jobs", "2",
