@@ -138,6 +138,7 @@ def submissions(paths):
         "hang_in_function": solved(zyz="    while True:\n        pass"),
         "exit_in_zyz_cell": insert(solved(), 4, "import os\nos._exit(1)"),
         "segfault": insert(solved(), 4, "import ctypes\nctypes.string_at(0)"),
+        "output_flood": insert(solved(), 2, "while True:\n    print('x' * 10000)"),
         "memory_hog": insert(solved(), 2, "hog = bytearray(16 << 30)"),
         "syntax_error": with_cells(solved(), c2="# ANSWER fixed\nR_fixed = = 1"),
         "empty": b"",
@@ -323,6 +324,11 @@ def test_broken_files(graded, student, status):
     assert graded["rows"][student]["status"] == status
     assert points(graded, student)[0] == 0
     assert status.lower() in feedback(graded, student).lower()
+
+
+def test_output_flood_times_out_alone(graded):
+    assert points(graded, "output_flood") == (2, 3, 5)
+    assert graded["rows"]["output_flood"]["status"] == "timed out in cell 3"
 
 
 def test_memory_is_capped(graded):

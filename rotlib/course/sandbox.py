@@ -39,6 +39,9 @@ MAX_MEMORY = 4 << 30
 output): a runaway allocation fails with MemoryError instead of starving the machine."""
 MAX_FILE = 256 << 20
 """Largest file a student's kernel may write (its scratch folder is deleted afterwards)."""
+MAX_CELL_OUTPUT = 10 << 20
+"""Characters of output a cell may print (beyond, dropped): a print in an endless loop would
+otherwise bury the grader's process in gigabytes of output before the cell times out."""
 
 
 def _fs_access(abi):
@@ -162,6 +165,25 @@ def limit_resources(file_size=False):
             pass
 
 
+def cap_cell_output(limit=MAX_CELL_OUTPUT):
+    """Make ipykernel drop what a cell prints beyond `limit` characters (with one notice)."""
+    from ipykernel.iostream import OutStream
+    write, state = OutStream.write, {"cell": None, "n": 0}
+
+    def capped(stream, text):
+        cell = stream.parent_header.get("msg_id")  # the header of the execute request
+        if cell != state["cell"]:
+            state.update(cell=cell, n=0)
+        state["n"] += len(text)
+        if state["n"] <= limit:
+            return write(stream, text)
+        if state["n"] - len(text) <= limit:
+            write(stream, f"\n[output cut by the grader after {limit >> 20} MB]\n")
+        return len(text)
+
+    OutStream.write = capped
+
+
 def kernel_main(argv=None):
     """Kernelspec entry point: ``python -m rotlib.course.sandbox SCRATCH -f CONNECTION_FILE``.
 
@@ -172,6 +194,7 @@ def kernel_main(argv=None):
     scratch, kernel_args = os.path.realpath(argv[0]), argv[1:]
     from ipykernel import kernelapp  # before Landlock: imports need no write access anyway
     limit_resources(file_size=True)
+    cap_cell_output()
     try:
         restrict(kernel_rules(scratch))
     except OSError as exc:
