@@ -124,6 +124,7 @@ def _cell_runtest(cell, original):
     """Run one cell through nbval and record its outcome (never re-raise: nbval's failure
     text shows reference outputs and must not reach anyone)."""
     n = cell.cell_num
+    _state.record(begin=n)
     _state.cell, _state.started = n, time.monotonic()
     outcome, ename = "passed", None
     try:

@@ -243,7 +243,7 @@ def _judge(exercise, student, graded, marker, records, reply, options):
     cells = {r["cell"]: r for r in records if "cell" in r and r.get("cell") is not None}
     final = next((r for r in records if r.get("final")), None)
     started = any(r.get("event") == "kernel started" for r in records)
-    problems = _problems(graded, cells, final, started, reply, options)
+    problems = _problems(graded, records, cells, final, started, reply, options)
     verdicts, notes = {}, {p: list(v) for p, v in graded.notes.items()}
     for index, part_id in graded.probes.items():
         part = next(p for p in exercise.parts if p.id == part_id)
@@ -283,7 +283,7 @@ def _cell_lines(message, graded):
     return re.sub(r"\(line (\d+)\)", where, message)
 
 
-def _problems(graded, cells, final, started, reply, options):
+def _problems(graded, records, cells, final, started, reply, options):
     """What went wrong, in a few words each, in the order it happened."""
     if not started:
         return ["kernel did not start"]
@@ -302,6 +302,10 @@ def _problems(graded, cells, final, started, reply, options):
         problems.append("kernel died")
     if reply.get("timed_out"):
         problems.append(f"timed out (notebook over {options.timeout:g} s)")
+    elif final is None and not any(r.get("event") == "finished" for r in records):
+        begun = [r["begin"] for r in records if "begin" in r and r["begin"] not in cells]
+        where = _where(graded, begun[0]) if begun else "the notebook"
+        problems.append(f"grading stopped in {where}")  # e.g. pytest out of memory
     return problems
 
 
