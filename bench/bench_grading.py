@@ -4,7 +4,7 @@
 
 Prints the wall time of the whole run, the grading time of a normal submission (median and
 90th percentile; each runs on one core), the throughput in seconds per submission per core
-(wall time x jobs / submissions, warm-up included), the CPU time a normal submission
+(wall time x cores / submissions, warm-up included), the CPU time a normal submission
 costs (the per-core figure on an idle machine), and what a hanging submission cost next
 to the cell timeout. The target: <= 1.5 s per normal submission per core.
 """
@@ -54,7 +54,7 @@ def main():
     parser.add_argument("--set", default="zyz_euler")
     parser.add_argument("--n", type=int, default=100)
     parser.add_argument("--hangs", type=int, default=2)
-    parser.add_argument("--jobs", type=int, default=os.cpu_count())
+    parser.add_argument("--jobs", type=int, default=2 * os.cpu_count())
     parser.add_argument("--cell-timeout", type=float, default=10)
     args = parser.parse_args()
     rng = random.Random(1)
@@ -82,8 +82,8 @@ def main():
     hung = [results[s]["seconds"] for s in sorted(hangs)]
     print(f"set {args.set}: {args.n} submissions ({args.hangs} hanging), {args.jobs} jobs, "
           f"{os.cpu_count()} cores")
-    print(f"wall time {wall:.1f} s, throughput {wall * args.jobs / args.n:.2f} s per "
-          "submission per core (warm-up included)")
+    print(f"wall time {wall:.1f} s, throughput {wall * os.cpu_count() / args.n:.2f} s per "
+          "submission per core (wall time x cores / submissions, warm-up and hangs included)")
     print(f"normal submission: median {statistics.median(normal):.2f} s, 90th percentile "
           f"{normal[int(0.9 * len(normal))]:.2f} s")
     print(f"CPU per normal submission (pytest + nbval + kernel): median "

@@ -39,8 +39,9 @@ def add_arguments(parser):
     parser.add_argument("name", help="exercise set (exercises/source/NAME.ipynb)")
     parser.add_argument("submissions", nargs="?", help="folder of <student>.ipynb files")
     parser.add_argument("--out", help="output folder (created): grades.csv, feedback/")
-    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
-                        help="submissions graded in parallel (default: number of cores)")
+    parser.add_argument("--jobs", type=int, default=2 * (os.cpu_count() or 1),
+                        help="submissions graded in parallel (default: twice the number of "
+                             "cores: a submission spends most of its time waiting)")
     parser.add_argument("--cell-timeout", type=float, default=CELL_TIMEOUT,
                         help=f"seconds a cell may run (default {CELL_TIMEOUT:g})")
     parser.add_argument("--timeout", type=float, default=NOTEBOOK_TIMEOUT,
