@@ -226,6 +226,10 @@ FORBID = ["rotlib.matrix_to_zyz", "scipy"]
     ("__import__('rotlib').matrix_to_zyz(R)", "dynamic"),
     ("import importlib\nimportlib.import_module('scipy')", "dynamic"),
     ("eval('rl.matrix_' + 'to_zyz(R)')", "dynamic"),
+    ("getattr(rl, 'matrix_to_' + 'zyz')(R)", "computed name"),
+    ("vars(rl)['matrix_to_zyz'](R)", "computed name"),
+    ("rl.__dict__['matrix_to_zyz'](R)", "computed name"),
+    ("import subprocess\nsubprocess.run(['python3', '-c', 'import rotlib'])", "dynamic"),
 ])
 def test_forbidden_uses_are_found(source, found):
     uses = forbidden_uses(source, FORBID)
@@ -236,6 +240,8 @@ def test_forbidden_uses_are_found(source, found):
     "def f(R):\n    # not rl.matrix_to_zyz\n    return np.arctan2(R[1, 2], R[0, 2])",
     "def f(R):\n    '''my own matrix_to_zyz'''\n    return rl.zyz_to_matrix(0, 0, 0)",
     "x = rl.matrix_to_rpy(R)",
+    "def f(R):\n    return getattr(np, 'arctan2')(R[1, 2], R[0, 2])",
+    "def f(R):\n    n = getattr(R, 'shape')[0]\n    return vars(R)",
 ])
 def test_clean_code_is_not_flagged(source):
     assert forbidden_uses(source, FORBID) == []

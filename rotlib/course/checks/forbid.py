@@ -14,7 +14,11 @@ DEFAULT_ALIASES = {"rl": "rotlib", "np": "numpy", "sp": "sympy"}
 """The names the course's notebooks import (``import rotlib as rl``), assumed known."""
 
 DYNAMIC = {"__import__", "importlib", "eval", "exec", "compile", "sys.modules",
-           "builtins.__import__"}
+           "builtins.__import__", "subprocess", "os.system", "os.popen", "multiprocessing"}
+
+LOOKUPS = (".__dict__", ".__getattr__")
+"""Path suffixes of a lookup by computed name (``vars(rl)[...]``, ``rl.__dict__[...]``,
+``getattr(rl, "matrix_to_" + "zyz")``): forbidden when the module holds a forbidden name."""
 
 
 def _matches(path, forbidden):
@@ -75,11 +79,14 @@ def _uses(tree, aliases):
             path = _dotted(node, aliases)
             if path:
                 yield line, path
-        if (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
-                and node.func.id == "getattr" and len(node.args) > 1
-                and isinstance(node.args[1], ast.Constant)):
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.args:
             base = _dotted(node.args[0], aliases) or "?"
-            yield line, f"{base}.{node.args[1].value}"
+            if node.func.id == "getattr" and len(node.args) > 1:
+                name = node.args[1]
+                constant = isinstance(name, ast.Constant) and isinstance(name.value, str)
+                yield line, f"{base}.{name.value}" if constant else f"{base}.__getattr__"
+            elif node.func.id == "vars":
+                yield line, f"{base}.__dict__"
 
 
 def forbidden_uses(source, forbid):
@@ -108,6 +115,10 @@ def forbidden_uses(source, forbid):
         hit = next((f for f in forbid if _matches(path, f)), None)
         if hit is None and any(_matches(path, d) for d in DYNAMIC):
             hit = f"{path} (a dynamic import or evaluation)"
+        if hit is None and path.endswith(LOOKUPS):
+            module = path.rsplit(".", 1)[0]
+            if any(f == module or f.startswith(module + ".") for f in forbid):
+                hit = f"{module} (a lookup by computed name)"
         if hit is not None:
             found.setdefault(hit, line)
     return [f"{name} (line {line})" for name, line in found.items()]
