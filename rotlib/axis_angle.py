@@ -48,14 +48,15 @@ def _axis_components(k):
 
 def _unit(m, x, y, z):
     """(x, y, z) / |(x, y, z)|; ValueError for a zero axis."""
-    n = m.sqrt(x * x + y * y + z * z)
-    if not m.all((n > 0) & (n < math.inf)):            # zero, or squares under/overflowed
+    n2 = x * x + y * y + z * z
+    if not m.all((n2 > 0) & (n2 < math.inf)):          # zero, or squares under/overflowed
         scale = m.max(m.abs(x), m.abs(y), m.abs(z))
         if not m.all(scale > 0):
             raise ValueError("axis must be non-zero: a zero vector defines no rotation axis")
         x, y, z = x / scale, y / scale, z / scale
-        n = m.sqrt(x * x + y * y + z * z)
-    return x / n, y / n, z / n
+        n2 = x * x + y * y + z * z
+    inv = 1.0 / m.sqrt(n2)
+    return x * inv, y * inv, z * inv
 
 
 def _rodrigues(m, t, kx, ky, kz):
