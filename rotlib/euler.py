@@ -6,10 +6,9 @@ R_{z,φ} is removed, and θ and ψ are read from R_{z,-φ} R = R_{y,θ} R_{z,ψ}
 (s_ψ, c_ψ, 0) whatever θ is. With the text's Atan2(x, y) = arctan2(y, x):
 θ = Atan2(r33, ±hypot(r13, r23)), φ = Atan2(±r13, ±r23).
 """
-import numpy as np
 
 from ._backend import matrix_from_angles, to_output_angles
-from .singularity import SINGULAR_TOL
+from .singularity import first_angle
 from .so3 import DEFAULT_TOL, apply_to_rotations
 
 
@@ -53,12 +52,7 @@ def zyz_to_matrix(phi, theta, psi, degrees=False):
 
 def _zyz(r, b, m):
     r11, r12, r13, r21, r22, r23, r31, r32, r33 = r
-    h = m.sqrt(r13 * r13 + r23 * r23)                      # |s_θ|
-    singular = h <= SINGULAR_TOL
-    h1 = m.where(singular, 1.0, h)
-    c = m.where(singular, 1.0, b * r13 / h1)               # c_φ, s_φ: (r13, r23) = s_θ (c_φ, s_φ)
-    s = m.where(singular, 0.0, b * r23 / h1)
-    phi = m.atan2(s, c)
+    h, c, s, phi = first_angle(r13, r23, b, m)             # (r13, r23) = s_θ (c_φ, s_φ)
     theta = m.atan2(b * h, r33)
     psi = m.atan2(c * r21 - s * r11, c * r22 - s * r12)   # row 2 of R_{z,-φ} R
     return phi, theta, psi

@@ -10,7 +10,7 @@ from R_{z,-φ} R = R_{y,θ} R_{x,ψ}, whose second row is (0, c_ψ, -s_ψ) whate
 """
 from ._backend import matrix_from_angles, to_output_angles
 from .euler import _check_branch
-from .singularity import SINGULAR_TOL
+from .singularity import first_angle
 from .so3 import DEFAULT_TOL, apply_to_rotations
 
 
@@ -49,12 +49,7 @@ def rpy_to_matrix(phi, theta, psi, degrees=False):
 
 def _rpy(r, b, m):
     r11, r12, r13, r21, r22, r23, r31, r32, r33 = r
-    h = m.sqrt(r11 * r11 + r21 * r21)                      # |c_θ|
-    singular = h <= SINGULAR_TOL
-    h1 = m.where(singular, 1.0, h)
-    c = m.where(singular, 1.0, b * r11 / h1)               # c_φ, s_φ: (r11, r21) = c_θ (c_φ, s_φ)
-    s = m.where(singular, 0.0, b * r21 / h1)
-    phi = m.atan2(s, c)
+    h, c, s, phi = first_angle(r11, r21, b, m)             # (r11, r21) = c_θ (c_φ, s_φ)
     theta = m.atan2(-r31, b * h)
     psi = m.atan2(s * r13 - c * r23, c * r22 - s * r12)   # row 2 of R_{z,-φ} R
     return phi, theta, psi

@@ -11,6 +11,26 @@ from .so3 import DEFAULT_TOL, apply_to_rotations
 #: applies; above it the general formulas do (and stay accurate).
 SINGULAR_TOL = 1e-15
 
+def first_angle(a, b, branch, m):
+    """The first angle φ of a ZYZ or RPY triple, from the entry pair that carries it.
+
+    ZYZ: (r13, r23) = s_θ (c_φ, s_φ); RPY: (r11, r21) = c_θ (c_φ, s_φ). With h = |(a, b)|
+    the sign of s_θ (resp. c_θ) is the branch. Where h <= SINGULAR_TOL the text's
+    convention φ = 0 applies.
+
+    Returns
+    -------
+    h, c, s, phi
+        |(a, b)|, then c_φ, s_φ (1, 0 at the singularity) and φ itself.
+    """
+    h = m.sqrt(a * a + b * b)
+    singular = h <= SINGULAR_TOL
+    h1 = m.where(singular, 1.0, h)
+    c = m.where(singular, 1.0, branch * a / h1)
+    s = m.where(singular, 0.0, branch * b / h1)
+    return h, c, s, m.atan2(s, c)
+
+
 _MARGIN_ENTRIES = {"zyz": (2, 5), "rpy": (0, 3)}   # (r13, r23) and (r11, r21), row-major
 
 
