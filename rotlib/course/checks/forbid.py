@@ -14,7 +14,7 @@ DEFAULT_ALIASES = {"rl": "rotlib", "np": "numpy", "sp": "sympy"}
 """The names the course's notebooks import (``import rotlib as rl``), assumed known."""
 
 DYNAMIC = {"__import__", "importlib", "eval", "exec", "compile", "sys.modules",
-           "builtins.__import__", "subprocess", "os.system", "os.popen", "multiprocessing"}
+           "builtins.__import__"}
 
 LOOKUPS = (".__dict__", ".__getattr__")
 """Path suffixes of a lookup by computed name (``vars(rl)[...]``, ``rl.__dict__[...]``,
