@@ -35,3 +35,17 @@ def test_every_lesson_is_on_the_course_map():
     text = (ROOT / "README.md").read_text()
     for nb in sorted((ROOT / "notebooks").glob("*.ipynb")):
         assert f"notebooks/{nb.name}" in text, f"{nb.name} missing from the README's course map"
+
+
+NOTEBOOKS = sorted([*ROOT.glob("notebooks/*.ipynb"), *ROOT.glob("exercises/*/*.ipynb")])
+
+
+def test_notebooks_store_no_timings_paths_or_addresses():
+    # stored outputs are part of the product: nbval compares them on any machine
+    leaks = re.compile(r"/work/|/root/|/tmp/|/home/|0x[0-9a-f]{8,}|iopub\.execute_input")
+    for path in NOTEBOOKS:
+        text = path.read_text()
+        # images are base64 data, not text a reader sees
+        text = re.sub(r'"image/png": "[^"]*"', "", text)
+        found = leaks.search(text)
+        assert found is None, f"{path.name}: {found.group(0)!r}"
