@@ -53,3 +53,13 @@ def test_notebooks_store_no_timings_paths_or_addresses():
         text = re.sub(r'"image/png": "[^"]*"', "", text)
         found = leaks.search(text)
         assert found is None, f"{path.name}: {found.group(0)!r}"
+
+
+def test_links_between_lessons_and_sets_resolve():
+    link = re.compile(r"\]\(([^)#\s]+\.ipynb)\)")
+    n = 0
+    for path in NOTEBOOKS:
+        for target in link.findall(path.read_text()):
+            n += 1
+            assert (path.parent / target).resolve().is_file(), f"{path.name} -> {target}"
+    assert n >= 10   # every lesson points to its set, every set to its lesson
