@@ -10,13 +10,15 @@ from types import SimpleNamespace
 
 import numpy as np
 
+# extent(x): (smallest, largest) value, for range checks without temporary arrays
 SCALAR = SimpleNamespace(
     atan2=math.atan2, hypot=math.hypot, sqrt=math.sqrt, cos=math.cos, sin=math.sin,
-    abs=abs, max=max, all=bool, where=lambda cond, a, b: a if cond else b,
+    abs=abs, max=max, extent=lambda x: (x, x), where=lambda cond, a, b: a if cond else b,
 )
 VECTOR = SimpleNamespace(
     atan2=np.arctan2, hypot=np.hypot, sqrt=np.sqrt, cos=np.cos, sin=np.sin,
-    abs=np.abs, max=lambda *a: np.maximum.reduce(a), all=np.all, where=np.where,
+    abs=np.abs, max=lambda *a: np.maximum.reduce(a), where=np.where,
+    extent=lambda x: (x.min(), x.max()) if x.size else (1.0, 1.0),
 )
 
 

@@ -10,6 +10,7 @@ symmetric 4x4 matrix 4 q q^T (built from sums and differences of r_ij) with the 
 diagonal (Shepperd's method), then θ = 2 atan2(|(x, y, z)|, |w|).
 """
 import math
+import sys
 
 import numpy as np
 
@@ -49,9 +50,11 @@ def _axis_components(k):
 def _unit(m, x, y, z):
     """(x, y, z) / |(x, y, z)|; ValueError for a zero axis."""
     n2 = x * x + y * y + z * z
-    if not m.all((n2 > 0) & (n2 < math.inf)):          # zero, or squares under/overflowed
+    low, high = m.extent(n2)
+    if not (low >= sys.float_info.min and high < math.inf):   # zero, or squares lost digits
+        # (a subnormal or infinite sum of squares): rescale by the largest component first
         scale = m.max(m.abs(x), m.abs(y), m.abs(z))
-        if not m.all(scale > 0):
+        if not m.extent(scale)[0] > 0:
             raise ValueError("axis must be non-zero: a zero vector defines no rotation axis")
         x, y, z = x / scale, y / scale, z / scale
         n2 = x * x + y * y + z * z
@@ -64,10 +67,12 @@ def _rodrigues(m, t, kx, ky, kz):
     sh, ch = m.sin(0.5 * t), m.cos(0.5 * t)
     s, c = 2.0 * sh * ch, (ch - sh) * (ch + sh)        # s_θ, c_θ from the half angle
     v = 2.0 * sh * sh                                  # vers θ = 1 - c_θ, no cancellation
-    xv, yv, zv, xs, ys, zs = kx * v, ky * v, kz * v, kx * s, ky * s, kz * s
-    return (kx * xv + c, kx * yv - zs, kx * zv + ys,
-            kx * yv + zs, ky * yv + c, ky * zv - xs,
-            kx * zv - ys, ky * zv + xs, kz * zv + c)
+    xs, ys, zs = kx * s, ky * s, kz * s
+    xv, yv, zv = kx * v, ky * v, kz * v
+    xy, xz, yz = kx * yv, kx * zv, ky * zv             # each used twice
+    return (kx * xv + c, xy - zs, xz + ys,
+            xy + zs, ky * yv + c, yz - xs,
+            xz - ys, yz + xs, kz * zv + c)
 
 
 def axis_angle_to_matrix(k, theta, degrees=False):
@@ -125,7 +130,8 @@ def _axis_angle(r, m):
     x = pick(a, dx, d, e)
     y = pick(b, d, dy, f)
     z = pick(c, e, f, dz)
-    n = m.sqrt(x * x + y * y + z * z)                  # s_{θ/2}, times the row's scale
+    n = m.hypot(m.hypot(x, y), z)                      # s_{θ/2}, times the row's scale;
+    # hypot, not sqrt of squares: θ ~ 1e-158 would square to subnormals and lose the axis
     theta = 2.0 * m.atan2(n, m.abs(w))
     zero = n == 0                                      # θ = 0: the axis is a convention
     scale = m.where(zero, 1.0, m.where(w < 0, -n, n))
