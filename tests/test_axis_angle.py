@@ -225,3 +225,16 @@ def test_noisy_input_within_tol_as_accurate_as_its_noise(sets, name):
     err = frobenius(rl.axis_angle_to_matrix(*rl.matrix_to_axis_angle(M)), M)
     bound = 20 * np.linalg.norm(noise, axis=(-2, -1)) + 1e-14
     assert np.all(err <= bound), f"error {np.max(err / bound):.3g} x the noise bound"
+
+
+@pytest.mark.parametrize("theta", [1e-150, 1e-158, 1e-200, 1e-300, 1e-310, 5e-324])
+@pytest.mark.parametrize("axis", [(1.0, 2.0, -3.0), (1e-160, 0.0, 1e-160), (3e200, -1e200, 2e200)])
+def test_tiny_angles_keep_a_unit_axis(theta, axis):
+    # squares of such numbers are subnormal or zero: a naive norm loses the axis' digits
+    R = rl.axis_angle_to_matrix(axis, theta)
+    k, t = rl.matrix_to_axis_angle(R)
+    kb, tb = rl.matrix_to_axis_angle(np.stack([R, R]))
+    for kk in (k, kb[0]):
+        assert abs(np.linalg.norm(kk) - 1.0) <= 4e-16
+    assert frobenius(rl.axis_angle_to_matrix(k, t), R) <= 1e-14
+    assert 0.0 <= t <= 2 * theta and tb[0] == t
