@@ -18,8 +18,7 @@ from ._backend import SCALAR_TYPES, is_scalar, matrix_from_angles
 from .so3 import DEFAULT_TOL, apply_to_rotations
 
 _DEFAULT_AXIS = (0.0, 0.0, 1.0)   # θ = 0: the axis is undefined; this is the convention
-_NORMAL_MIN = 1e-290               # below: rescale by a power of two before normalising
-_UPSCALE = 2.0 ** 600
+_UPSCALE = 2.0 ** 600             # exact rescaling of vectors whose squares are subnormal
 
 
 def _axis_components(k):
@@ -132,14 +131,16 @@ def _axis_angle(r, m):
     x = pick(a, dx, d, e)
     y = pick(b, d, dy, f)
     z = pick(c, e, f, dz)
-    n = m.hypot(m.hypot(x, y), z)                      # s_{θ/2}, times the row's scale;
-    # hypot, not sqrt of squares: θ ~ 1e-158 would square to subnormals and lose the axis
-    theta = 2.0 * m.atan2(n, m.abs(w))
+    n2 = x * x + y * y + z * z                         # (s_{θ/2} times the row's scale)²
+    f = 1.0
+    if m.extent(n2)[0] < sys.float_info.min:          # θ < ~1e-150: the squares lost digits,
+        f = m.where(n2 < sys.float_info.min, _UPSCALE, 1.0)   # so rescale exactly first
+        x, y, z = x * f, y * f, z * f
+        n2 = x * x + y * y + z * z
+    n = m.sqrt(n2)
+    theta = 2.0 * m.atan2(n / f, m.abs(w))
     zero = n == 0                                      # θ = 0: the axis is a convention
-    # a subnormal n (θ < 1e-300) has lost digits: normalise the exactly rescaled vector
-    f = m.where(n < _NORMAL_MIN, _UPSCALE, 1.0)
-    x, y, z = x * f, y * f, z * f
-    scale = m.where(zero, 1.0, m.where(w < 0, -1.0, 1.0) * m.hypot(m.hypot(x, y), z))
+    scale = m.where(zero, 1.0, m.where(w < 0, -n, n))
     return (m.where(zero, _DEFAULT_AXIS[0], x / scale), m.where(zero, _DEFAULT_AXIS[1], y / scale),
             m.where(zero, _DEFAULT_AXIS[2], z / scale), theta)
 
