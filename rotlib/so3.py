@@ -74,9 +74,11 @@ def apply_to_rotations(R, kernel, tol=DEFAULT_TOL):
     if R.shape == (3, 3):
         r = R.ravel().tolist()
         err, det = _orthonormality(r, SCALAR)
-        if not math.isfinite(err + det):   # NaN/inf in any entry reaches err or det
-            raise NotARotationError("not a rotation matrix: contains non-finite values "
-                                    f"({sum(not math.isfinite(x) for x in r)} of 9 entries)")
+        if not math.isfinite(err + det):         # NaN/inf entries, or huge ones (err = inf)
+            bad = sum(not math.isfinite(x) for x in r)
+            if bad:
+                raise NotARotationError(f"not a rotation matrix: contains non-finite values "
+                                        f"({bad} of 9 entries)")
         _raise_if_bad(err, det, tol, "")
         return kernel(r, SCALAR), None
     if R.ndim < 2 or R.shape[-2:] != (3, 3):
@@ -87,7 +89,8 @@ def apply_to_rotations(R, kernel, tol=DEFAULT_TOL):
     out = None
     for start, r in _entry_chunks(R):
         if r.shape[1]:
-            err, det = _orthonormality(r, VECTOR)
+            with np.errstate(over="ignore", invalid="ignore"):   # huge entries: err = inf
+                err, det = _orthonormality(r, VECTOR)
             if not (err.max() <= tol and det.min() > 0):
                 _raise_for_batch(r, err, det, tol, start, S)
         values = kernel(r, VECTOR)

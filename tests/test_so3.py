@@ -205,3 +205,14 @@ def test_lists_and_integer_arrays_accepted(inverse):
 
 def test_noise_within_tol_is_accepted(inverse):
     inverse(R0 + 1e-11)
+
+
+@pytest.mark.parametrize("M", [1e200 * np.eye(3), np.stack([np.eye(3), 1e200 * np.eye(3)])])
+def test_huge_finite_entries_are_reported_as_not_orthonormal(M):
+    # the squares overflow: the message must still name the right property, with no warning
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(rl.NotARotationError, match=r"not orthonormal \(max \|R\^T R - I\| = inf\)"):
+            rl.matrix_to_zyz(M)
+        assert not np.reshape(rl.is_rotation(M), -1)[-1]   # the huge one
