@@ -85,10 +85,12 @@ def matrix_from_angles(entries, *values, degrees=False):
     flat = [v if v.ndim == 1 else v.ravel() for v in vals]   # 1-d views are sliced, not copied
     n = flat[0].size
     out = np.empty((n, 9))
-    for start in range(0, n, CHUNK):
-        chunk = out[start:start + CHUNK]
-        for i, e in enumerate(entries(m, *(v[start:start + CHUNK] for v in flat))):
-            chunk[:, i] = e
+    # the only overflow possible here is squaring a huge axis, which the kernel rescales
+    with np.errstate(over="ignore"):
+        for start in range(0, n, CHUNK):
+            chunk = out[start:start + CHUNK]
+            for i, e in enumerate(entries(m, *(v[start:start + CHUNK] for v in flat))):
+                chunk[:, i] = e
     return out.reshape(shape + (3, 3))
 
 

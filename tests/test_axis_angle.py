@@ -238,3 +238,11 @@ def test_tiny_angles_keep_a_unit_axis(theta, axis):
         assert abs(np.linalg.norm(kk) - 1.0) <= 4e-16
     assert frobenius(rl.axis_angle_to_matrix(k, t), R) <= 1e-14
     assert 0.0 <= t <= 2 * theta and tb[0] == t
+
+
+def test_huge_axes_in_a_batch_raise_no_overflow_warning():
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        R = rl.axis_angle_to_matrix([[1e300, 0.0, 0.0], [0.0, 3e200, 3e200]], 0.5)
+    np.testing.assert_allclose(R[0], rl.rotx(0.5), rtol=0, atol=1e-15)
