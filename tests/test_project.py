@@ -16,7 +16,7 @@ def test_readme_has_two_commands_lab_and_tests():
     lab, tests = readme_commands()
     # served from the project folder (a folder argument would hide exercises/ from the
     # file browser and break the lessons' links to the sets), opening an existing lesson
-    assert "-m jupyter lab --ServerApp.default_url=/lab/tree/" in lab
+    assert "-m jupyter lab --LabApp.default_url=/lab/tree/" in lab
     lesson = lab.split("/lab/tree/", 1)[1].split()[0]
     assert (ROOT / lesson).is_file(), lesson
     assert tests.endswith("-m pytest")
