@@ -9,6 +9,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 ROLE_LINE = re.compile(r"^#\s*(ANSWER|CHECK|HIDDEN)\s+([a-z][a-z0-9_]*)(?:\s+(\d+(?:\.\d+)?))?\s*$")
+# What a role line announces, read leniently (any identifier, anything after it): how the
+# grader recognises a student's possibly edited copy; parse_role validates the teacher's.
+_ROLE_PREFIX = re.compile(r"\s*#\s*(ANSWER|CHECK|HIDDEN)\s+([A-Za-z_][A-Za-z0-9_]*)")
 BEGIN, END = "### BEGIN SOLUTION", "### END SOLUTION"
 PLACEHOLDER = "...  # YOUR CODE HERE"
 
@@ -40,6 +43,16 @@ def parse_role(first_line):
     if (role == "CHECK") != (points is not None):
         raise ValueError(f"{line!r}: points go on the CHECK line, and only there")
     return Role(role, part, float(points) if points else None)
+
+
+def announced_role(first_line):
+    """``(role, part)`` that a first line announces, leniently (no validation), or None.
+
+    For cells the grader did not write: ``"# CHECK zyz"`` without its points still announces
+    ``("CHECK", "zyz")``.
+    """
+    m = _ROLE_PREFIX.match(first_line)
+    return m.groups() if m else None
 
 
 def cell_role(cell):

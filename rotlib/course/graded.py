@@ -15,7 +15,6 @@ notebook: cells are rebuilt from their source alone, with no stored outputs.
 import ast
 import functools
 import json
-import re
 import sys
 import warnings
 from dataclasses import dataclass, field
@@ -25,7 +24,8 @@ from dataclasses import dataclass, field
 sys.modules.setdefault("rfc3987_syntax", None)
 import nbformat  # noqa: E402
 
-_ROLE_LINE = re.compile(r"\s*#\s*(ANSWER|CHECK|HIDDEN)\s+([A-Za-z_][A-Za-z0-9_]*)")
+from .format import announced_role  # noqa: E402
+
 KERNEL_NAME = "rotlib-grader"
 
 
@@ -141,17 +141,17 @@ def _same_id(cell, instructor_cell):
 def _role(cell, parts):
     """("check" | "answer" | None, part id) of a submitted code cell."""
     src = _source(cell)
-    match = _ROLE_LINE.match(src.splitlines()[0] if src.strip() else "")
+    match = announced_role(src.splitlines()[0] if src.strip() else "")
     meta = cell.get("metadata", {}).get("rotlib", {})
     meta = meta if isinstance(meta, dict) else {}
     for part in parts:
-        if ((match and match.groups() == ("CHECK", part.id))
+        if (match == ("CHECK", part.id)
                 or (meta.get("role") == "check" and meta.get("part") == part.id)
                 or _same_id(cell, part.check)
                 or _normal(src) == _normal(_source(part.check))):
             return "check", part.id
     for part in parts:
-        if ((match and match.groups() == ("ANSWER", part.id))
+        if (match == ("ANSWER", part.id)
                 or (meta.get("role") == "answer" and meta.get("part") == part.id)
                 or _same_id(cell, part.answer)):
             return "answer", part.id
