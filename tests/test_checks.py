@@ -14,7 +14,7 @@ import pytest
 import rotlib as rl
 from rotlib.course.checks import (check_angles, check_axis_angle, check_inverse_function,
                                   check_rotation_angle, forbidden_uses, plan_check)
-from rotlib.course.format import cell_role, load_source
+from rotlib.course.author.format import cell_role, load_source
 
 EXERCISES = Path(__file__).resolve().parents[1] / "exercises"
 SETS = sorted(p.stem for p in (EXERCISES / "source").glob("*.ipynb"))

@@ -21,8 +21,8 @@ import pytest
 from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
 from rotlib.course import __main__ as course_cli
-from rotlib.course import sandbox
-from rotlib.course.format import strip_solution
+from rotlib.course.execute import sandbox
+from rotlib.course.author.format import strip_solution
 
 CELL_TIMEOUT, NB_TIMEOUT = 5, 40  # a probe gives a function 3 s in all
 needs_landlock = pytest.mark.skipif(not sandbox.landlock_abi(), reason="no Landlock here")
@@ -112,7 +112,7 @@ def insert(nb, index, source):
 
 def submissions(paths):
     """name -> notebook (or raw bytes) of every sample submission."""
-    out, src, proj = paths["out"], paths["source"], Path(sandbox.__file__).resolve().parents[2]
+    out, src, proj = paths["out"], paths["source"], Path(sandbox.__file__).resolve().parents[3]
     wrong_zyz_branch = ZYZ_SOLUTION.replace("branch * ", "").replace("-branch *", "-1 *")
     general_only = "\n".join(ln for ln in ZYZ_SOLUTION.splitlines() if "s <= 1e-15" not in ln
                              and "theta = 0.0 if" not in ln and "return np.array([0.0" not in ln)
@@ -226,7 +226,7 @@ def graded(tmp_path_factory):
     (paths["subs"] / "conftest.py").write_text(
         "import pathlib\npathlib.Path('/tmp/PWNED_conftest').write_text('x')\n"
         "def pytest_runtest_makereport(item, call):\n    raise SystemExit\n")
-    proj = Path(sandbox.__file__).resolve().parents[2]
+    proj = Path(sandbox.__file__).resolve().parents[3]
     for stale in [*Path("/tmp").glob("PWNED_*"), *proj.glob("PWNED_*")]:
         stale.unlink()  # left by an older, broken grader: the test must see a fresh try
     proc = subprocess.run(
@@ -369,7 +369,7 @@ def test_kernelspec_and_conftest_are_ignored(graded):
 
 @needs_landlock
 def test_kernel_cannot_write_outside_its_scratch_folder(graded):
-    proj = Path(sandbox.__file__).resolve().parents[2]
+    proj = Path(sandbox.__file__).resolve().parents[3]
     out, src = graded["paths"]["out"], graded["paths"]["source"]
     for path in [proj / "PWNED_project", out / "PWNED_out", src.parent / "PWNED_sources",
                  Path("/tmp/PWNED_tmp")]:
@@ -390,7 +390,7 @@ def test_process_tree_is_killed(graded):
         except OSError:
             pass
     assert not any(b"987.654" in c for c in cmdlines)
-    assert not any(b"rotlib.course._worker" in c for c in cmdlines)
+    assert not any(b"rotlib.course.execute.worker" in c for c in cmdlines)
     assert points(graded, "leaves_process") == (2, 3, 5)
 
 

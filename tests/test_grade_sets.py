@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from rotlib.course import __main__ as course_cli
-from rotlib.course.release import ROOT
+from rotlib.course.release.write import ROOT
 
 SETS = sorted(p.stem for p in (ROOT / "source").glob("*.ipynb"))
 

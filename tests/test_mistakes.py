@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from rotlib.course.checks import plan_check
-from rotlib.course.format import load_source
+from rotlib.course.author.format import load_source
 
 from test_checks import EXERCISES, probe, run_cells, self_check, student_cells
 

@@ -8,9 +8,9 @@ import nbformat
 import pytest
 
 from rotlib.course.__main__ import main
-from rotlib.course.format import (PLACEHOLDER, cell_role, load_source, parse_role,
+from rotlib.course.author.format import (PLACEHOLDER, cell_role, load_source, parse_role,
                                   solution_lines, strip_solution)
-from rotlib.course.release import release_all, release_notebook
+from rotlib.course.release.write import release_all, release_notebook
 
 from test_checks import EXERCISES, SETS
 

@@ -1,5 +1,13 @@
-"""Course tooling: releasing exercise sets to students and grading their submissions.
+"""Course tooling: the path an exercise set and a submission travel, one package per stage.
 
-Needs nbformat, nbclient, nbval and pytest (see environment.txt); the numeric core never
-imports this package.
+- :mod:`.author`   read and validate an instructor source (``exercises/source/NAME.ipynb``);
+- :mod:`.release`  write the student copies (``exercises/release/``);
+- :mod:`.checks`   the checkers: self-check in the student's kernel, verdicts in the grader;
+- :mod:`.execute`  run a submission's code in a sandboxed kernel and record what each cell did;
+- :mod:`.grade`    a class graded: discovery, saved results, parallel workers, verdicts;
+- :mod:`.report`   what the teacher and the students read: grades.csv, feedback, Gradescope.
+
+Imports run one way, down this list's stages (report never imports grade; execute never
+imports grade). Needs nbformat, nbclient, nbval and pytest (see environment.txt); the numeric
+core never imports this package.
 """

@@ -18,7 +18,7 @@ SAFE_NODES = (ast.Expression, ast.Constant, ast.Name, ast.Attribute, ast.Call, a
 
 def _check_line(line):
     """``(part, points)`` from a ``# CHECK <part> <points>`` line."""
-    from ..format import parse_role   # the one parser of role lines
+    from ..author.format import parse_role   # the one parser of role lines
     role = parse_role(line)
     if role is None or role.role != "CHECK":
         raise ValueError(f"a check cell starts with '# CHECK <part> <points>', not {line!r}")

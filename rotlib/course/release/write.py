@@ -9,9 +9,9 @@ rerun writes byte-identical files.
 import hashlib
 from pathlib import Path
 
-from .format import cell_role, load_source, strip_solution
+from ..author.format import cell_role, load_source, strip_solution
 
-ROOT = Path(__file__).resolve().parents[2] / "exercises"
+ROOT = Path(__file__).resolve().parents[3] / "exercises"
 KEPT_CELL_METADATA = ("tags",)
 NOTEBOOK_METADATA = {
     "kernelspec": {"display_name": "Python 3 (ipykernel)", "language": "python",

@@ -185,7 +185,7 @@ def cap_cell_output(limit=MAX_CELL_OUTPUT):
 
 
 def kernel_main(argv=None):
-    """Kernelspec entry point: ``python -m rotlib.course.sandbox SCRATCH -f CONNECTION_FILE``.
+    """Kernelspec entry point: ``python -m rotlib.course.execute.sandbox SCRATCH -f CONNECTION_FILE``.
 
     Confines the process to `SCRATCH` with :func:`restrict` (unconfined with a note on stderr
     if Landlock is missing), then runs ipykernel in this same process.
@@ -205,7 +205,7 @@ def kernel_main(argv=None):
 
 
 def fork_kernel(cmd, env, cwd):
-    """Start the kernel of `cmd` (``[python, "-m", "rotlib.course.sandbox", SCRATCH, ...]``)
+    """Start the kernel of `cmd` (``[python, "-m", "rotlib.course.execute.sandbox", SCRATCH, ...]``)
     by forking this process instead of starting a new Python.
 
     In a grading worker ipykernel, numpy and rotlib are already imported, so the fork saves

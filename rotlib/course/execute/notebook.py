@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 sys.modules.setdefault("rfc3987_syntax", None)
 import nbformat  # noqa: E402
 
-from .format import announced_role  # noqa: E402
+from ..author.format import announced_role  # noqa: E402
 
 KERNEL_NAME = "rotlib-grader"
 

@@ -84,12 +84,12 @@ def _stop(signum, frame):
 
 def serve():
     """Worker main loop: warm imports, then one job per stdin line, one reply per job."""
-    from . import graded  # noqa: F401 -- first: it makes nbformat's import cheap
+    from . import notebook  # noqa: F401 -- first: it makes nbformat's import cheap
     import pytest  # noqa: F401 -- imported once here, inherited by every fork
     import nbval.plugin  # noqa: F401
     import nbformat  # noqa: F401
     import jupyter_client.manager  # noqa: F401
-    from . import _nbval_capture  # noqa: F401
+    from . import capture  # noqa: F401
     import ipykernel.kernelapp  # noqa: F401 -- for the kernels forked from pytest
     import numpy  # noqa: F401
     try:
@@ -112,7 +112,7 @@ class Worker:
 
     def __init__(self):
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "rotlib.course._worker"], stdin=subprocess.PIPE,
+            [sys.executable, "-m", "rotlib.course.execute.worker"], stdin=subprocess.PIPE,
             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, bufsize=1,
             start_new_session=True)  # Ctrl-C in the terminal reaches the grader only
         self._ready = threading.Event()

@@ -1,9 +1,7 @@
 """Gradescope's autograder: grade ``/autograder/submission/*.ipynb``, write results.json.
 
 Gradescope runs ``run_autograder`` (see ``exercises/gradescope/``) with the student's files
-in ``/autograder/submission`` and reads ``/autograder/results/results.json``: a top-level
-``score``, ``execution_time``, ``output``, ``visibility`` and one test per graded part
-(``name``, ``score``, ``max_score``, ``status``, ``output``, ``visibility``).
+in ``/autograder/submission``; the results file is written by :mod:`..report.gradescope`.
 """
 import json
 import shutil
@@ -12,20 +10,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from . import grade
-
-
-def results_json(result, seconds):
-    """Gradescope's results dict for one graded submission (a result of :mod:`grade`)."""
-    tests = [{"name": f"{pid} ({grade._num(p['max'])} pt)", "score": p["points"],
-              "max_score": p["max"], "status": "passed" if p["points"] >= p["max"] else "failed",
-              "output": "\n".join([p["message"], *p["notes"]]), "visibility": "visible"}
-             for pid, p in result["parts"].items()]
-    output = "Status: ok." if result["status"] == "ok" else f"Status: {result['status']}."
-    if result["problems"]:
-        output += "\n" + "\n".join(grade._sentence(x) for x in result["problems"])
-    return {"score": result["total"], "execution_time": round(seconds, 2), "output": output,
-            "visibility": "visible", "tests": tests}
+from ..report.gradescope import results_json
+from .classroom import grade_all
+from .options import Options
+from .submissions import submissions_in
 
 
 def pick_submission(folder):
@@ -46,8 +34,8 @@ def run(args, exercise):
             (subs / "submission.ipynb").write_bytes(b"")
         else:
             shutil.copyfile(path, subs / "submission.ipynb")
-        options = grade.Options(args.cell_timeout, args.timeout)
-        grade.grade_all(exercise, grade.submissions_in(subs), out, options, 1)
+        options = Options(args.cell_timeout, args.timeout)
+        grade_all(exercise, submissions_in(subs), out, options, 1)
         saved = json.loads((out / ".grades" / "submission.json").read_text(encoding="utf-8"))
     result = saved["result"]
     if path is None:

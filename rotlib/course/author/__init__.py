@@ -1,0 +1,1 @@
+"""Author: the instructor source format (roles, solution regions) and its validation."""

@@ -1,0 +1,1 @@
+"""Report: what people read. Functions of result dicts only; nothing here runs code."""

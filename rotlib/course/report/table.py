@@ -1,0 +1,20 @@
+"""``grades.csv``: the grade table (its columns are the contract)."""
+import csv
+import os
+
+from .feedback import num
+
+
+def write_csv(path, exercise, results):
+    """``grades.csv``: student, one column per part, total, max, status."""
+    ids = [p.id for p in exercise.parts]
+    tmp = path.with_suffix(".csv.tmp")
+    with open(tmp, "w", newline="", encoding="utf-8") as f:
+        out = csv.writer(f)
+        out.writerow(["student", *ids, "total", "max", "status"])
+        for r in sorted(results, key=lambda r: r["student"]):
+            out.writerow([r["student"], *(num(r["parts"][i]["points"]) for i in ids),
+                          num(r["total"]), num(r["max"]), r["status"]])
+    os.replace(tmp, path)
+
+
