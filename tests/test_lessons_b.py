@@ -1,0 +1,68 @@
+"""Lessons 04-06 as shipped: the standard kernelspec, no timings or scripts in the stored
+outputs, and "your turn" tasks that are unanswered as stored and whose solutions pass.
+
+A task is four cells: the task (Markdown), the answer cell (tagged ``your-turn``, holding a
+placeholder), the check cell (one call of a course checker), and the solution (Markdown, a
+``<details>`` block with one ```python fence).
+"""
+import pathlib
+import re
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+LESSONS = sorted(ROOT.glob("notebooks/0[4-6]_*.ipynb"))
+KERNELSPEC = {"name": "python3", "display_name": "Python 3 (ipykernel)", "language": "python"}
+FENCE = re.compile(r"```python\n(.*?)```", re.S)
+
+
+def tasks(nb):
+    """(answer index, check index, solution code) for every your-turn task of ``nb``."""
+    found = []
+    for i, cell in enumerate(nb.cells):
+        if "your-turn" in cell.metadata.get("tags", []):
+            check, solution = nb.cells[i + 1], nb.cells[i + 2]
+            assert check.cell_type == "code" and "check_" in check.source, check.source
+            assert solution.cell_type == "markdown" and "<details><summary>Solution" in solution.source
+            found.append((i, i + 1, FENCE.search(solution.source).group(1)))
+    return found
+
+
+def stream_text(cell):
+    return "".join(o.get("text", "") for o in cell.outputs if o.output_type == "stream")
+
+
+@pytest.mark.parametrize("path", LESSONS, ids=lambda p: p.name)
+def test_metadata_is_standard_and_outputs_are_static(path):
+    nb = nbformat.read(path, 4)
+    assert nb.metadata["kernelspec"] == KERNELSPEC      # JupyterLab would rewrite anything else
+    for cell in nb.cells:
+        assert "execution" not in cell.metadata, cell.get("id")
+    text = path.read_text()
+    assert "<script" not in text and "application/javascript" not in text
+    assert "application/vnd.jupyter.widget-view+json" not in text   # no widget without a picture
+
+
+@pytest.mark.parametrize("path", LESSONS, ids=lambda p: p.name)
+def test_tasks_are_stored_unanswered(path):
+    nb = nbformat.read(path, 4)
+    found = tasks(nb)
+    assert len(found) >= 3, f"{path.name}: {len(found)} your-turn tasks"
+    for answer, check, _ in found:
+        assert "None" in nb.cells[answer].source
+        assert stream_text(nb.cells[check]).startswith("✘ Not answered yet."), nb.cells[check].source
+
+
+@pytest.mark.parametrize("path", LESSONS, ids=lambda p: p.name)
+def test_solutions_pass_their_checks(path):
+    nb = nbformat.read(path, 4)
+    found = tasks(nb)
+    for answer, _, solution in found:
+        nb.cells[answer].source = solution
+    NotebookClient(nb, timeout=60, kernel_name="python3",
+                   resources={"metadata": {"path": str(path.parent)}}).execute()
+    for _, check, _ in found:
+        assert stream_text(nb.cells[check]).startswith("✔ Correct."), \
+            (nb.cells[check].source, stream_text(nb.cells[check]))
