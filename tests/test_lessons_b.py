@@ -3,7 +3,8 @@ outputs, and "your turn" tasks that are unanswered as stored and whose solutions
 
 A task is four cells: the task (Markdown), the answer cell (tagged ``your-turn``, holding a
 placeholder), the check cell (one call of a course checker), and the solution (Markdown, a
-``<details>`` block with one ```python fence).
+``<details>`` block with one ```python fence). A "find the error" task also defines the wrong
+answer it asks about as ``classmate_Tn``: the check must reject it.
 """
 import pathlib
 import re
@@ -28,6 +29,16 @@ def tasks(nb):
             assert solution.cell_type == "markdown" and "<details><summary>Solution" in solution.source
             found.append((i, i + 1, FENCE.search(solution.source).group(1)))
     return found
+
+
+def classmate_check(nb, answer, check):
+    """A copy of the check cell judging the classmate's answer, if the task has one."""
+    name = re.search(r"^classmate_T\d+\b", nb.cells[answer].source, re.M)
+    if not name:
+        return None
+    call = nb.cells[check].source
+    first_arg = re.match(r"check_\w+\((\w+)", call).group(1)
+    return nbformat.v4.new_code_cell(call.replace(first_arg, name.group(0), 1))
 
 
 def stream_text(cell):
@@ -56,13 +67,21 @@ def test_tasks_are_stored_unanswered(path):
 
 
 @pytest.mark.parametrize("path", LESSONS, ids=lambda p: p.name)
-def test_solutions_pass_their_checks(path):
+def test_solutions_pass_and_classmates_fail(path):
     nb = nbformat.read(path, 4)
     found = tasks(nb)
-    for answer, _, solution in found:
-        nb.cells[answer].source = solution
+    classmates = {check: classmate_check(nb, answer, check) for answer, check, _ in found}
+    for answer, _, solution in found:   # the task's own definitions, then the solution
+        nb.cells[answer].source += "\n" + solution
+    for check in sorted((c for c in classmates if classmates[c]), reverse=True):
+        nb.cells.insert(check + 1, classmates[check])
     NotebookClient(nb, timeout=60, kernel_name="python3",
                    resources={"metadata": {"path": str(path.parent)}}).execute()
-    for _, check, _ in found:
-        assert stream_text(nb.cells[check]).startswith("✔ Correct."), \
-            (nb.cells[check].source, stream_text(nb.cells[check]))
+    checks = [c for c in nb.cells if c.cell_type == "code" and c.source.startswith("check_")]
+    for cell in checks:
+        verdict = stream_text(cell)
+        if "classmate_T" in cell.source:
+            assert verdict.startswith("✘") and "Not answered" not in verdict, (cell.source, verdict)
+        else:
+            assert verdict.startswith("✔ Correct."), (cell.source, verdict)
+    assert len(checks) == len(found) + sum(map(bool, classmates.values()))
