@@ -11,43 +11,64 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
 from ..execute import sandbox
+from ..report.escape import escape
 from ..report.feedback import feedback_text
 from ..report.table import write_csv
 from .options import GRADER_VERSION
-from .verdict import grade_file
+from .verdict import grade_file, grader_error, is_grader_error, not_graded
 
 
-def grade_all(exercise, files, outdir, options, jobs):
-    """Grade `files` ({student: path}) into `outdir`; False if interrupted."""
+ATTEMPTS = 3
+"""How many times a submission is run when the grader or the machine fails (each retry with
+a fresh worker): a grader error is never a grade."""
+
+
+def grade_all(exercise, found, outdir, options, jobs, regrade=()):
+    """Grade the :class:`~.submissions.Found` submissions into `outdir`.
+
+    `regrade` names students graded again even if saved (``True``: everyone). Returns the
+    results ``{student: result}``, or None if interrupted.
+    """
     store = _Store(outdir, exercise, options)
-    results, todo = {}, {}
-    for student, path in files.items():
-        saved = store.load(student, path)
+    results = {s: not_graded(exercise, s, status) for s, status in found.refused.items()}
+    todo = {}
+    for student, path in found.files.items():
+        again = regrade is True or student in regrade
+        saved = None if again else store.load(student, path)
         if saved is None:
             todo[student] = path
         else:
             results[student] = saved
-    progress = _Progress(len(files), len(results))
+    progress = _Progress(len(found.files), len(found.files) - len(todo))
     if not sandbox.landlock_abi():
         print("grade: Landlock is not available: kernels run unconfined", file=sys.stderr)
     try:
-        for student, result, seconds in _run_parallel(exercise, todo, options, jobs):
+        jobs_todo = {s: (exercise, s, p) for s, p in todo.items()}
+        for student, result, seconds in _run_parallel(jobs_todo, options, jobs):
             result["unsandboxed"] = not sandbox.landlock_abi()
             result["seconds"] = round(seconds, 3)
-            store.save(student, files[student], result)
+            if not is_grader_error(result):  # a rerun grades it again
+                store.save(student, found.files[student], result)
             results[student] = result
             progress.done(student, result["status"], seconds)
     except KeyboardInterrupt:
-        print(f"\ngrade: interrupted; {len(results)} of {len(files)} saved in {outdir}; "
-              "rerun the same command to grade the rest", file=sys.stderr)
-        return False
+        print(f"\ngrade: interrupted; {progress.count} of {len(found.files)} saved in "
+              f"{outdir}; rerun the same command to grade the rest", file=sys.stderr)
+        return None
+    for student, result in results.items():
+        store.feedback_for(student, result, found.notes.get(student, []))
     write_csv(outdir / "grades.csv", exercise, results.values())
-    progress.summary(outdir)
-    return True
+    progress.summary(outdir, results)
+    return results
 
 
-def _run_parallel(exercise, todo, options, jobs):
-    """Yield (student, result, seconds) as submissions finish, `jobs` at a time."""
+def _run_parallel(todo, options, jobs):
+    """Yield (key, result, seconds) as submissions finish, `jobs` at a time.
+
+    `todo` maps a key to ``(exercise, student, path)``. A failure of the grader or the
+    machine (the worker died, the kernel did not start, the grader's own exception) is
+    retried with a fresh worker, ``ATTEMPTS`` times in all, then reported as a grader error.
+    """
     if not todo:
         return
     workers = queue.Queue()
@@ -56,23 +77,27 @@ def _run_parallel(exercise, todo, options, jobs):
         workers.put(w)
     lock, stopping = threading.Lock(), threading.Event()
 
-    def task(student):
+    def fresh(worker):
+        with lock:
+            pool.remove(worker)
+            worker.close()
+            worker = _worker_module().Worker()
+            pool.append(worker)
+        return worker
+
+    def task(key):
+        exercise, student, path = todo[key]
         worker = workers.get()
-        worker.wait_ready()  # a worker's warm-up is not the student's time
-        start = time.monotonic()
         try:
-            result = grade_file(exercise, student, todo[student], options, worker)
-        except RuntimeError:  # the worker itself died: replace it, grade once more
-            if stopping.is_set():
-                raise
-            with lock:
-                pool.remove(worker)
-                worker = _worker_module().Worker()
-                pool.append(worker)
-            result = grade_file(exercise, student, todo[student], options, worker)
+            for attempt in range(ATTEMPTS):
+                if attempt:
+                    worker = fresh(worker)
+                result, seconds = _attempt(exercise, student, path, options, worker)
+                if not is_grader_error(result) or stopping.is_set():
+                    break
         finally:
             workers.put(worker)
-        return student, result, time.monotonic() - start
+        return key, result, seconds
 
     executor = ThreadPoolExecutor(max_workers=len(pool))
     try:
@@ -86,6 +111,20 @@ def _run_parallel(exercise, todo, options, jobs):
         for w in list(pool):
             w.close()
         executor.shutdown(wait=False, cancel_futures=True)
+
+
+def _attempt(exercise, student, path, options, worker):
+    """One try at grading: (result, seconds); a failure of the grader is a grader error."""
+    start = time.monotonic()
+    try:
+        worker.wait_ready()  # a worker's warm-up is not the student's time
+        start = time.monotonic()
+        result = grade_file(exercise, student, path, options, worker)
+    except RuntimeError as exc:  # the worker failed to start or died
+        result = grader_error(exercise, student, str(exc))
+    except Exception as exc:  # noqa: BLE001 -- the grader's own bug: not the student's grade
+        result = grader_error(exercise, student, f"{type(exc).__name__} in the grader")
+    return result, time.monotonic() - start
 
 
 def _worker_module():
@@ -117,11 +156,15 @@ class _Store:
         return saved["result"]
 
     def save(self, student, path, result):
-        """Write the student's feedback, then the result (atomically, last)."""
-        (self.feedback / f"{student}.md").write_text(feedback_text(result), encoding="utf-8")
+        """Save the result (atomically): a rerun on the same file does not grade it again."""
         tmp = self.dir / f"{student}.json.tmp"
         tmp.write_text(json.dumps({"key": self._key(path), "result": result}), encoding="utf-8")
         os.replace(tmp, self.dir / f"{student}.json")
+
+    def feedback_for(self, student, result, notes=()):
+        """Write the student's feedback file; `notes` say what of theirs was graded."""
+        text = feedback_text({**result, "submission_notes": list(notes)})
+        (self.feedback / f"{student}.md").write_text(text, encoding="utf-8")
 
 
 class _Progress:
@@ -136,15 +179,22 @@ class _Progress:
         """One line per graded submission."""
         self.count += 1
         self.times[student] = (seconds, status)
-        print(f"[{self.count}/{self.total}] {student} {status} {seconds:.1f}s", file=sys.stderr)
+        print(f"[{self.count}/{self.total}] {student} {escape(status, markdown=False)} "
+              f"{seconds:.1f}s", file=sys.stderr)
 
-    def summary(self, outdir):
-        """The slowest submissions (over twice the median and 2 s), and where the table is."""
+    def summary(self, outdir, results):
+        """The slowest submissions (over twice the median and 2 s), the grader errors, and
+        where the table is."""
         if self.times:
             median = statistics.median(t for t, _ in self.times.values())
             slow = sorted(((t, s, st) for s, (t, st) in self.times.items()
                            if t > max(2 * median, 2.0)), reverse=True)[:10]
             if slow:
-                print("grade: slowest: " + ", ".join(f"{s} {t:.1f}s ({st})"
+                print("grade: slowest: " + ", ".join(f"{s} {t:.1f}s ({escape(st, False)})"
                                                      for t, s, st in slow), file=sys.stderr)
+        errors = sorted(s for s, r in results.items() if is_grader_error(r))
+        if errors:
+            print(f"grade: {len(errors)} grader error(s), not saved (a failure of the grader "
+                  f"or the machine, not a grade): {', '.join(errors)}; rerun the same command "
+                  "to grade them again", file=sys.stderr)
         print(f"grade: wrote {outdir / 'grades.csv'}", file=sys.stderr)

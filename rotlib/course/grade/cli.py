@@ -8,8 +8,14 @@ grader's process by the part's checker (:mod:`rotlib.course.grade.verdict`).
 
 Results are saved in ``OUTDIR/.grades/`` as each student finishes, keyed by the submission's
 content, the set's source and the options: an interrupted run, rerun, grades only what is
-missing. ``--gradescope`` grades one submission the way Gradescope's ``run_autograder`` does
+missing (``--regrade ID ...`` or ``--force`` grade again). A failure of the grader or the
+machine is not a grade: its row says ``grader error: ...``, it is not saved, and the command
+exits 3. ``--gradescope`` grades one submission the way Gradescope's ``run_autograder`` does
 and writes its ``results.json``.
+
+Before grading, the set is checked (:mod:`rotlib.course.grade.trust`): a set whose release is
+out of date, or whose own source does not earn full marks, is refused (``--force``: graded
+anyway, with a warning).
 """
 import os
 import sys
@@ -18,13 +24,18 @@ from pathlib import Path
 from .classroom import grade_all
 from .exercise import load_set
 from .options import CELL_TIMEOUT, NOTEBOOK_TIMEOUT, Options, UsageError
-from .submissions import shard, submissions_in
+from .submissions import apply_roster, read_roster, shard, submissions_folder, submissions_in
+from .verdict import is_grader_error
+
+EXIT_REFUSED, EXIT_USAGE, EXIT_GRADER_ERROR, EXIT_INTERRUPTED = 1, 2, 3, 130
 
 
 def add_arguments(parser):
     """The ``grade`` subcommand's arguments."""
     parser.add_argument("name", help="exercise set (exercises/source/NAME.ipynb)")
-    parser.add_argument("submissions", nargs="?", help="folder of <student>.ipynb files")
+    parser.add_argument("submissions", nargs="?",
+                        help="folder of <student>.ipynb files or <student>/ folders, or an "
+                             "LMS bulk-download .zip")
     parser.add_argument("--out", help="output folder (created): grades.csv, feedback/")
     parser.add_argument("--jobs", type=int, default=2 * (os.cpu_count() or 1),
                         help="submissions graded in parallel (default: twice the number of "
@@ -34,6 +45,18 @@ def add_arguments(parser):
     parser.add_argument("--timeout", type=float, default=NOTEBOOK_TIMEOUT,
                         help=f"seconds a whole notebook may run (default {NOTEBOOK_TIMEOUT:g})")
     parser.add_argument("--source", help="instructor notebook to use instead of the set's")
+    parser.add_argument("--roster", metavar="FILE",
+                        help="CSV with a 'student' column: a row 'no submission' for each "
+                             "student on it without one")
+    parser.add_argument("--regrade", nargs="+", metavar="ID", default=[],
+                        help="grade these students again even if their result is saved")
+    parser.add_argument("--force", action="store_true",
+                        help="grade everyone again, and grade even a set that fails its "
+                             "checks (out-of-date release, source without full marks)")
+    parser.add_argument("--id-pattern", metavar="REGEX",
+                        help="student id from each file or folder name: a regular expression "
+                             "with a named group (?P<id>...) (default: the file stem, or the "
+                             "Canvas/Moodle rule)")
     parser.add_argument("--gradescope", action="store_true",
                         help="grade the one notebook in --submission-dir, write --results")
     parser.add_argument("--shard", metavar="K/N",
@@ -47,19 +70,53 @@ def add_arguments(parser):
 
 
 def run(args):
-    """Entry point of ``grade``: exit status 0 when the run completed."""
+    """Entry point of ``grade``: 0 when the run completed, 3 if some rows are grader errors."""
     from . import gradescope  # the one-submission mode of Gradescope's autograder
+    from .trust import set_problems
     try:
         exercise = load_set(args.name, args.source)
+        options = Options(args.cell_timeout, args.timeout)
         if args.gradescope:
             return gradescope.run(args, exercise)
         if not args.submissions or not args.out:
             raise UsageError("give SUBMISSIONS and --out (or --gradescope)")
-        files = shard(submissions_in(args.submissions), args.shard)
+        if not Path(args.submissions).exists():
+            raise UsageError(f"no such folder: {args.submissions}")
+        problems = set_problems(exercise, args.name, args.source, options)
+        if problems and not args.force:
+            for line in problems:
+                print(f"grade: refused: {line}", file=sys.stderr)
+            print("grade: fix the set (then `python -m rotlib.course release`), or grade "
+                  "anyway with --force", file=sys.stderr)
+            return EXIT_REFUSED
+        for line in problems:
+            print(f"grade: warning (--force): {line}", file=sys.stderr)
+        with submissions_folder(args.submissions) as (folder, skipped):
+            found = _discover(folder, exercise, args, skipped)
+            results = grade_all(exercise, found, Path(args.out), options, args.jobs,
+                                regrade=True if args.force else set(args.regrade))
     except UsageError as exc:
         print(f"grade: {exc}", file=sys.stderr)
-        return 2
-    options = Options(args.cell_timeout, args.timeout)
-    return 0 if grade_all(exercise, files, Path(args.out), options, args.jobs) else 130
+        return EXIT_USAGE
+    if results is None:
+        return EXIT_INTERRUPTED
+    return EXIT_GRADER_ERROR if any(is_grader_error(r) for r in results.values()) else 0
 
 
+def _discover(folder, exercise, args, skipped):
+    """The submissions to grade, with roster rows, sharded; what is left out is named."""
+    found = submissions_in(folder, exercise.name, args.id_pattern)
+    found.skipped[:0] = skipped
+    if args.roster:
+        extra = apply_roster(found, read_roster(args.roster))
+        if extra:
+            print(f"grade: not on the roster (graded anyway): {', '.join(extra)}",
+                  file=sys.stderr)
+    unknown = sorted(set(args.regrade) - found.students)
+    if unknown:
+        print(f"grade: --regrade: no submission of {', '.join(unknown)}", file=sys.stderr)
+    for line in found.skipped:
+        print(f"grade: skipped {line}", file=sys.stderr)
+    for student, status in sorted(found.refused.items()):
+        print(f"grade: {student}: {status}", file=sys.stderr)
+    return shard(found, args.shard)

@@ -1,5 +1,6 @@
 """The instructor's side of a set, as the grader needs it: parts, checks, hidden inputs."""
 import hashlib
+import json
 from pathlib import Path
 
 from ..execute.notebook import Part
@@ -7,10 +8,14 @@ from .options import UsageError
 
 
 class ExerciseSet:
-    """The instructor's side of a set, as the grader needs it."""
+    """The instructor's side of a set, as the grader needs it.
 
-    def __init__(self, name, parts, source_bytes):
-        self.name, self.parts = name, parts
+    `marks` are what tells a notebook of this set from one of another (:func:`set_of`): for
+    this set and every other known set, ``(name, cell ids, part ids)``.
+    """
+
+    def __init__(self, name, parts, source_bytes, marks=()):
+        self.name, self.parts, self.marks = name, parts, list(marks)
         self.digest = hashlib.sha256(source_bytes).hexdigest()
 
     @property
@@ -40,6 +45,51 @@ def load_set(name, source=None):
 
     parts = [Part(p.id, p.points, as_released(p.answer_cell), as_released(p.check_cell),
                             p.hidden_source, plan) for p, plan in zip(exercise.parts, plans)]
-    return ExerciseSet(name, parts, path.read_bytes())
+    ids = {release_cell_id(exercise.name, i, c) for i, c in enumerate(cells)}
+    marks = [(name, ids, {p.id for p in parts}), *_other_sets(ROOT / "source", name)]
+    return ExerciseSet(name, parts, path.read_bytes(), marks)
+
+
+def _other_sets(folder, name):
+    """``(name, cell ids, part ids)`` of the other sets in `folder` (read as plain JSON)."""
+    from ..author.format import announced_role
+    out = []
+    for path in sorted(folder.glob("*.ipynb")):
+        if path.stem == name:
+            continue
+        try:
+            cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
+        except (OSError, ValueError, KeyError):
+            continue
+        ids = {c["id"] for c in cells if c.get("id")}
+        roles = (announced_role(_first_line(c)) for c in cells if c.get("cell_type") == "code")
+        out.append((path.stem, ids, {r[1] for r in roles if r}))
+    return out
+
+
+def _first_line(cell):
+    src = cell.get("source", "")
+    return ("".join(src) if isinstance(src, list) else str(src)).split("\n", 1)[0]
+
+
+def set_of(nb, exercise):
+    """The set a submitted notebook belongs to: ``exercise.name``, another known set's name,
+    or ``""`` if no part of any set is recognisable.
+
+    Each cell votes for the sets its ``metadata.rotlib.set``, its id and its role line name
+    (students may delete any of them); this set wins ties, and needs one vote at least.
+    """
+    from ..author.format import announced_role
+    votes = {name: 0 for name, _, _ in exercise.marks}
+    for cell in nb.cells:
+        meta = cell.get("metadata", {}).get("rotlib")
+        claimed = meta.get("set") if isinstance(meta, dict) else None
+        role = announced_role(_first_line(cell)) if cell.get("cell_type") == "code" else None
+        for name, ids, parts in exercise.marks:
+            votes[name] += ((claimed == name) + (cell.get("id") in ids)
+                            + bool(role and role[1] in parts))
+    best = max(votes, key=lambda n: (votes[n], n == exercise.name))
+    return exercise.name if votes[exercise.name] and best == exercise.name else (
+        best if votes[best] else "")
 
 

@@ -2,6 +2,8 @@
 
 Gradescope runs ``run_autograder`` (see ``exercises/gradescope/``) with the student's files
 in ``/autograder/submission``; the results file is written by :mod:`..report.gradescope`.
+The set's own checks (:mod:`.trust`) are left to ``release`` and to the class run: in a fresh
+container each submission would pay for grading the source again.
 """
 import json
 import shutil
@@ -13,37 +15,37 @@ from pathlib import Path
 from ..report.gradescope import results_json
 from .classroom import grade_all
 from .options import Options
-from .submissions import submissions_in
-
-
-def pick_submission(folder):
-    """The submitted notebook in `folder`: the only ``.ipynb``, or the largest of several."""
-    found = sorted(Path(folder).rglob("*.ipynb"), key=lambda p: (-p.stat().st_size, str(p)))
-    found = [p for p in found if ".ipynb_checkpoints" not in p.parts]
-    return found[0] if found else None
+from .submissions import SYMLINK, Found, pick_in_folder
+from .verdict import is_grader_error, not_graded
 
 
 def run(args, exercise):
-    """``grade NAME --gradescope``: grade one submission, write ``args.results``."""
+    """``grade NAME --gradescope``: grade one submission, write ``args.results``; exit 3 on a
+    grader error. The submission is picked as in a student's folder (the notebook named like
+    the set, else the largest); a symbolic link is not followed."""
     start = time.monotonic()
-    path = pick_submission(args.submission_dir)
-    with tempfile.TemporaryDirectory(prefix="rotlib-gradescope-") as tmp:
-        subs, out = Path(tmp) / "submissions", Path(tmp) / "out"
-        subs.mkdir()
-        if path is None:
-            (subs / "submission.ipynb").write_bytes(b"")
-        else:
-            shutil.copyfile(path, subs / "submission.ipynb")
-        options = Options(args.cell_timeout, args.timeout)
-        grade_all(exercise, submissions_in(subs), out, options, 1)
-        saved = json.loads((out / ".grades" / "submission.json").read_text(encoding="utf-8"))
-    result = saved["result"]
+    skipped = []
+    folder = Path(args.submission_dir)
+    path, _, status = pick_in_folder(folder, exercise.name, skipped) if folder.is_dir() and \
+        not folder.is_symlink() else (None, None, SYMLINK if folder.is_symlink() else None)
+    for line in skipped:
+        print(f"grade: skipped {line}", file=sys.stderr)
     if path is None:
-        result["status"] = "no notebook submitted"
-    results = Path(args.results)
-    results.parent.mkdir(parents=True, exist_ok=True)
-    results.write_text(json.dumps(results_json(result, time.monotonic() - start), indent=2),
-                       encoding="utf-8")
+        result = not_graded(exercise, "submission",
+                            status if status == SYMLINK else "no notebook submitted")
+    else:
+        with tempfile.TemporaryDirectory(prefix="rotlib-gradescope-") as tmp:
+            subs, out = Path(tmp) / "submissions", Path(tmp) / "out"
+            subs.mkdir()
+            shutil.copyfile(path, subs / "submission.ipynb")
+            found = Found(files={"submission": subs / "submission.ipynb"})
+            options = Options(args.cell_timeout, args.timeout)
+            results = grade_all(exercise, found, out, options, 1) or {}
+        result = results.get("submission") or not_graded(exercise, "submission", "interrupted")
+    results_path = Path(args.results)
+    results_path.parent.mkdir(parents=True, exist_ok=True)
+    results_path.write_text(json.dumps(results_json(result, time.monotonic() - start),
+                                       indent=2), encoding="utf-8")
     print(f"grade: {result['total']:g} / {result['max']:g} ({result['status']}); "
-          f"wrote {results}", file=sys.stderr)
-    return 0
+          f"wrote {results_path}", file=sys.stderr)
+    return 3 if is_grader_error(result) else 0

@@ -7,6 +7,9 @@ from pathlib import Path
 
 from ..execute import notebook as graded_nb
 from ..execute.run import execute
+from .exercise import set_of
+
+GRADER_ERROR = "grader error"
 
 
 def grade_file(exercise, student, path, options, worker):
@@ -16,6 +19,11 @@ def grade_file(exercise, student, path, options, worker):
         nb = graded_nb.read_submission(data)
     except graded_nb.Unreadable as exc:
         return _result(exercise, student, {}, str(exc), [], {})
+    belongs = set_of(nb, exercise)
+    if belongs != exercise.name:
+        seems = f" (it looks like the {belongs} set)" if belongs else ""
+        return not_graded(exercise, student, f"not the {exercise.name} set",
+                          f"Not graded: this notebook is not the {exercise.name} set{seems}.")
     marker = "@@rotlib-" + secrets.token_hex(16) + "@@"
     graded = graded_nb.build(nb, exercise.parts, marker)
     with tempfile.TemporaryDirectory(prefix="rotlib-grade-", ignore_cleanup_errors=True) as root:
@@ -35,7 +43,13 @@ def _judge(exercise, student, graded, marker, records, reply, options):
     cells = {r["cell"]: r for r in records if "cell" in r and r.get("cell") is not None}
     final = next((r for r in records if r.get("final")), None)
     started = any(r.get("event") == "kernel started" for r in records)
-    problems = _problems(graded, records, cells, final, started, reply, options)
+    if not started:  # for the teacher: no student code ran; not the student's grade
+        if reply.get("kernel_error"):
+            print(f"grade: {student}: the kernel did not start:\n{reply['kernel_error']}",
+                  file=sys.stderr)
+        return grader_error(exercise, student, "the kernel did not start")
+    problems = _problems(graded, records, cells, final, reply, options)
+    failed = _failures(graded, cells)
     verdicts, notes = {}, {p: list(v) for p, v in graded.notes.items()}
     for index, part_id in graded.probes.items():
         part = next(p for p in exercise.parts if p.id == part_id)
@@ -46,14 +60,86 @@ def _judge(exercise, student, graded, marker, records, reply, options):
             verdicts[part_id] = (0.0, f"Not graded: your notebook stopped before this part "
                                       f"could be checked ({reason}).", None)
         else:
-            verdicts[part_id] = _verdict(part, _emitted(record.get("stdout"), marker), graded)
+            emitted = _emitted(record.get("stdout"), marker)
+            verdicts[part_id] = (_consequence(emitted, index, failed)
+                                 or _verdict(part, emitted, graded))
     result = _result(exercise, student, verdicts, "; ".join(problems[:2]) or "ok",
                      problems, notes)
+    result["first_error"] = failed[0][1] if failed else None
     result["cpu"] = reply.get("cpu")  # seconds of CPU: pytest, nbval and the kernel
-    if not started and reply.get("kernel_error"):  # for the teacher: no student code ran
-        print(f"grade: {student}: the kernel did not start:\n{reply['kernel_error']}",
-              file=sys.stderr)
     return result
+
+
+def _failures(graded, cells):
+    """``[(code cell index, "SyntaxError in cell 4, line 2"), ...]``: the student's cells
+    that failed, in order (the first is the real error, later ones may be its consequences)."""
+    out = []
+    for index in sorted(cells):
+        r = cells[index]
+        if index in graded.probes or r["outcome"] == "passed":
+            continue
+        what = {"timeout": "Timed out", "kernel died": "The kernel died"}.get(
+            r["outcome"], r.get("ename") or "An error")
+        where = _where(graded, index)
+        line = _syntax_line(graded.notebook.cells[index].source) if r.get("ename") in SYNTAX \
+            else None
+        out.append((index, f"{what} in {where}" + (f", line {line}" if line else "")))
+    return out
+
+
+SYNTAX = ("SyntaxError", "IndentationError", "TabError")
+
+
+def _syntax_line(source):
+    """The line of the first syntax error in a cell's `source` (IPython syntax), or None.
+    Compiled here, never run."""
+    import ast
+    from IPython.core.inputtransformer2 import TransformerManager
+    try:
+        ast.parse(TransformerManager().transform_cell(source))
+    except SyntaxError as exc:
+        return exc.lineno
+    except Exception:  # noqa: BLE001 -- a transformer's failure: no line to tell
+        return None
+    return None
+
+
+def _consequence(emitted, probe_index, failed):
+    """The verdict on a part whose answer is undefined because an earlier cell failed:
+    that failure is named, not the NameError it caused (None if not so)."""
+    earlier = [text for index, text in failed if index < probe_index]
+    if not earlier or "NameError" not in _raised(emitted):
+        return None
+    return (0.0, f"Not graded: {earlier[0][0].lower()}{earlier[0][1:]} (above) failed, so "
+                 "this answer was never defined; fix that cell first.", "not_evaluated")
+
+
+def _raised(emitted):
+    """The exception text the probe reported for the answer itself ("" if none)."""
+    import json
+    try:
+        value = json.loads(emitted or "null").get("value")
+    except (ValueError, AttributeError):
+        return ""
+    return str(value.get("error", "")) if isinstance(value, dict) else ""
+
+
+def grader_error(exercise, student, reason):
+    """The row of a submission the grader or the machine failed on: not a grade."""
+    return not_graded(exercise, student, f"{GRADER_ERROR}: {reason}",
+                      "Not graded yet: the grading machine failed on this part (not your "
+                      "notebook's fault); it will be graded again.")
+
+
+def is_grader_error(result):
+    return result["status"].startswith(GRADER_ERROR)
+
+
+def not_graded(exercise, student, status, message=None):
+    """A row with 0 points and `status` for a submission that was not run."""
+    message = message or f"Not graded: {status}."
+    return _result(exercise, student, {p.id: (0.0, message, None) for p in exercise.parts},
+                   status, [], {})
 
 
 def _verdict(part, emitted, graded):
@@ -75,17 +161,17 @@ def _cell_lines(message, graded):
     return re.sub(r"\(line (\d+)\)", where, message)
 
 
-def _problems(graded, records, cells, final, started, reply, options):
-    """What went wrong, in a few words each, in the order it happened."""
-    if not started:
-        return ["kernel did not start"]
+def _problems(graded, records, cells, final, reply, options):
+    """What went wrong, in a few words each, in the order it happened; a NameError after an
+    earlier failure is taken as its consequence and left out."""
     problems = []
     for index in sorted(cells):
         r = cells[index]
         where = _where(graded, index)
+        if r["outcome"] == "error" and r.get("ename") == "NameError" and problems:
+            continue
         if r["outcome"] == "error":
-            what = "syntax error" if r.get("ename") in ("SyntaxError", "IndentationError",
-                                                        "TabError") else f"{r['ename']}"
+            what = "syntax error" if r.get("ename") in SYNTAX else f"{r['ename']}"
             problems.append(f"{what} in {where}")
         elif r["outcome"] in ("timeout", "kernel died"):
             problems.append(("timed out" if r["outcome"] == "timeout" else "kernel died")

@@ -5,8 +5,14 @@ dropped, outputs and execution counts cleared, notebook and cell metadata reduce
 student and the grader need (``metadata.rotlib = {"set", "role", "part"}`` on answer and check
 cells), cell ids kept from the source. The output is a function of the source alone, so a
 rerun writes byte-identical files.
+
+Each set is validated first (:mod:`rotlib.course.author.validate`, and its source graded by
+the grader itself, :mod:`rotlib.course.grade.trust`): a set that fails is refused, one line
+per error naming the set, the part and the reason, and nothing is written for it; the other
+sets are still written.
 """
 import hashlib
+import sys
 from pathlib import Path
 
 from ..author.format import cell_role, load_source, strip_solution
@@ -57,25 +63,72 @@ def release_notebook(source_path):
     return nbformat.writes(nb) + "\n"
 
 
-def release_all(root=ROOT, check=False):
-    """Write (or with ``check``, only compare) every release; return the stale names."""
+class Refused(Exception):
+    """Some sets failed validation: ``errors`` (one line each) and ``stale`` (the others)."""
+
+    def __init__(self, errors, stale):
+        super().__init__("\n".join(errors))
+        self.errors, self.stale = errors, stale
+
+
+def release_all(root=ROOT, check=False, validate=True):
+    """Write (or with ``check``, only compare) every release; return the stale names.
+
+    Raises
+    ------
+    Refused
+        After writing the valid sets, if some sets fail validation (nothing of theirs is
+        written).
+    """
     stale = []
     (root / "release").mkdir(exist_ok=True)
-    for source in sorted((root / "source").glob("*.ipynb")):
+    sources = sorted((root / "source").glob("*.ipynb"))
+    errors = validation_errors(sources) if validate else {}
+    for source in sources:
+        if errors.get(source.stem):
+            continue
         target = root / "release" / source.name
         text = release_notebook(source)
         if not target.exists() or target.read_text(encoding="utf-8") != text:
             stale.append(source.stem)
             if not check:
                 target.write_text(text, encoding="utf-8")
+    lines = [line for name in sorted(errors) for line in errors[name]]
+    if lines:
+        raise Refused(lines, stale)
     return stale
 
 
+def validation_errors(sources):
+    """``{set name: [error lines]}`` of the sources: authoring errors first; the sets free of
+    them are then graded (their sources, by the grader, in one batch) for full marks."""
+    from ..author.validate import source_errors, static_errors
+    errors = {path.stem: static_errors(path) for path in sources}
+    clean = [path for path in sources if not errors[path.stem]]
+    if clean:
+        from ..grade.exercise import load_set
+        from ..grade.options import Options
+        from ..grade.trust import source_marks
+        marks = source_marks([(load_set(p.stem, p), p) for p in clean], Options())
+        for path in clean:
+            errors[path.stem] = source_errors(path.stem, path, marks[path.stem])
+    return errors
+
+
 def _run(args):
-    stale = release_all(Path(args.root), check=args.check)
     verb = "out of date" if args.check else "written"
+    try:
+        stale, errors = release_all(Path(args.root), check=args.check), []
+    except Refused as exc:
+        stale, errors = exc.stale, exc.errors
+    for line in errors:
+        print(f"release: refused: {line}", file=sys.stderr)
     print(f"{len(stale)} release notebook(s) {verb}" + (f": {', '.join(stale)}" if stale else ""))
-    return 1 if (args.check and stale) else 0
+    if errors:
+        refused = sorted({line.split(":", 1)[0] for line in errors})
+        print(f"release: {len(refused)} set(s) refused, nothing written for them: "
+              f"{', '.join(refused)}", file=sys.stderr)
+    return 1 if errors or (args.check and stale) else 0
 
 
 def add_arguments(parser):

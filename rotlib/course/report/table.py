@@ -2,6 +2,7 @@
 import csv
 import os
 
+from .escape import escape
 from .feedback import num
 
 
@@ -13,8 +14,9 @@ def write_csv(path, exercise, results):
         out = csv.writer(f)
         out.writerow(["student", *ids, "total", "max", "status"])
         for r in sorted(results, key=lambda r: r["student"]):
-            out.writerow([r["student"], *(num(r["parts"][i]["points"]) for i in ids),
-                          num(r["total"]), num(r["max"]), r["status"]])
+            out.writerow([escape(r["student"], markdown=False),
+                          *(num(r["parts"][i]["points"]) for i in ids), num(r["total"]),
+                          num(r["max"]), escape(r["status"], markdown=False, limit=200)])
     os.replace(tmp, path)
 
 
