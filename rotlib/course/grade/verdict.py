@@ -65,25 +65,28 @@ def _judge(exercise, student, graded, marker, records, reply, options):
                                  or _verdict(part, emitted, graded))
     result = _result(exercise, student, verdicts, "; ".join(problems[:2]) or "ok",
                      problems, notes)
-    result["first_error"] = failed[0][1] if failed else None
+    result["first_error"] = None
+    if failed:  # "SyntaxError in cell 4, line 2"
+        _, where, what, line = failed[0]
+        result["first_error"] = f"{what[:1].upper()}{what[1:]} in {where}{_at(line)}"
     result["cpu"] = reply.get("cpu")  # seconds of CPU: pytest, nbval and the kernel
     return result
 
 
 def _failures(graded, cells):
-    """``[(code cell index, "SyntaxError in cell 4, line 2"), ...]``: the student's cells
-    that failed, in order (the first is the real error, later ones may be its consequences)."""
+    """``[(code cell index, where, what, line), ...]`` of the student's cells that failed, in
+    order (``(7, "cell 4", "SyntaxError", 2)``, line None if unknown): the first is the real
+    error, later ones may only be its consequences."""
     out = []
     for index in sorted(cells):
         r = cells[index]
         if index in graded.probes or r["outcome"] == "passed":
             continue
-        what = {"timeout": "Timed out", "kernel died": "The kernel died"}.get(
-            r["outcome"], r.get("ename") or "An error")
-        where = _where(graded, index)
+        what = {"timeout": "timed out", "kernel died": "the kernel died"}.get(
+            r["outcome"], r.get("ename") or "an error")
         line = _syntax_line(graded.notebook.cells[index].source) if r.get("ename") in SYNTAX \
             else None
-        out.append((index, f"{what} in {where}" + (f", line {line}" if line else "")))
+        out.append((index, _where(graded, index), what, line))
     return out
 
 
@@ -107,11 +110,16 @@ def _syntax_line(source):
 def _consequence(emitted, probe_index, failed):
     """The verdict on a part whose answer is undefined because an earlier cell failed:
     that failure is named, not the NameError it caused (None if not so)."""
-    earlier = [text for index, text in failed if index < probe_index]
+    earlier = [f for f in failed if f[0] < probe_index]
     if not earlier or "NameError" not in _raised(emitted):
         return None
-    return (0.0, f"Not graded: {earlier[0][0].lower()}{earlier[0][1:]} (above) failed, so "
-                 "this answer was never defined; fix that cell first.", "not_evaluated")
+    _, where, what, line = earlier[0]
+    return (0.0, f"Not graded: {where} (above) failed ({what}{_at(line)}), so this answer was "
+                 "never defined; fix that cell first.", "not_evaluated")
+
+
+def _at(line):
+    return f", line {line}" if line else ""
 
 
 def _raised(emitted):
