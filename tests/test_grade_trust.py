@@ -324,3 +324,24 @@ def test_escape_is_one_line_cut_and_inert():
     assert "\\#\\#" in text and "\\*\\*" in text and "\\[" in text and "\\<b\\>" in text
     assert escape("matrix_to_zyz") == "matrix_to_zyz"
     assert escape("two\nlines", markdown=False) == "two lines"
+
+
+@pytest.mark.filterwarnings("ignore:Duplicate name")
+def test_a_hostile_zip_costs_only_its_bad_members(tmp_path, monkeypatch):
+    monkeypatch.setattr(submissions, "ZIP_MAX_FILE", 50)
+    archive, target = tmp_path / "bulk.zip", tmp_path / "x"
+    target.mkdir()
+    with zipfile.ZipFile(archive, "w") as zf:
+        link = zipfile.ZipInfo("dir")
+        link.external_attr = (0o120777 << 16)
+        zf.writestr(link, "/etc")
+        zf.writestr("dir/through_link.ipynb", "{}")     # would write through the link
+        zf.writestr("a.ipynb", "{}")
+        zf.writestr("a.ipynb", "{}")                   # a duplicate
+        zf.writestr("big.ipynb", b"x" * 100)
+    skipped = submissions.extract_zip(archive, target)
+    assert (target / "a.ipynb").read_text() == "{}"
+    assert os.readlink(target / "dir") == os.devnull      # never the zip's own target
+    assert any("through_link" in s for s in skipped) and any("a.ipynb" in s for s in skipped)
+    assert any("big.ipynb (too large" in s for s in skipped)
+    assert sorted(p.name for p in target.iterdir()) == ["a.ipynb", "dir"]

@@ -47,7 +47,9 @@ def grade_all(exercise, found, outdir, options, jobs, regrade=()):
         for student, result, seconds in _run_parallel(jobs_todo, options, jobs):
             result["unsandboxed"] = not sandbox.landlock_abi()
             result["seconds"] = round(seconds, 3)
-            if not is_grader_error(result):  # a rerun grades it again
+            if is_grader_error(result):  # not a result: a rerun grades it again
+                store.forget(student)
+            else:
                 store.save(student, found.files[student], result)
             results[student] = result
             progress.done(student, result["status"], seconds)
@@ -160,6 +162,10 @@ class _Store:
         tmp = self.dir / f"{student}.json.tmp"
         tmp.write_text(json.dumps({"key": self._key(path), "result": result}), encoding="utf-8")
         os.replace(tmp, self.dir / f"{student}.json")
+
+    def forget(self, student):
+        """Remove the saved result of `student`, if any."""
+        (self.dir / f"{student}.json").unlink(missing_ok=True)
 
     def feedback_for(self, student, result, notes=()):
         """Write the student's feedback file; `notes` say what of theirs was graded."""

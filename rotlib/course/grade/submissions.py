@@ -177,13 +177,14 @@ def pick_in_folder(folder, set_name, skipped):
             path = Path(root, name)
             if path.suffix.lower() == ".ipynb" and not name.startswith("."):
                 (links if path.is_symlink() else notebooks).append(path)
-    skipped += [f"{_rel(p, folder)} (a symbolic link)" for p in links]
+    skipped += [f"{_rel(p, folder.parent)} (a symbolic link)" for p in links]
     if not notebooks:
         return None, None, SYMLINK if links else EMPTY_FOLDER
     cands = [_Candidate("", None, p.stem, p) for p in notebooks]
     best = min(cands, key=lambda c: _rank(c, set_name)).path
     others = [_rel(p, folder) for p in notebooks if p != best]
-    skipped += [f"{_rel(p, folder)} (not graded: {_rel(best, folder)} is)" for p in notebooks
+    skipped += [f"{_rel(p, folder.parent)} (not graded: {_rel(best, folder.parent)} is)"
+                for p in notebooks
                 if p != best]
     note = None
     if others:
@@ -222,30 +223,44 @@ def extract_zip(archive, target):
             if len(members) > ZIP_MAX_MEMBERS:
                 raise UsageError(f"{archive}: more than {ZIP_MAX_MEMBERS} files")
             for info in members:
-                parts = _safe_parts(info.filename)
-                if info.is_dir():
-                    continue
-                if parts is None:
-                    skipped.append(f"{info.filename} (a path outside the zip's folder)")
-                    continue
-                dest = target.joinpath(*parts)
-                if stat.S_ISLNK(info.external_attr >> 16):
-                    dest.parent.mkdir(parents=True, exist_ok=True)
-                    os.symlink(os.devnull, dest)
-                    continue
-                if not parts[-1].lower().endswith(".ipynb"):
-                    skipped.append(f"{info.filename} (not a notebook)")
-                    continue
-                if info.file_size > ZIP_MAX_FILE or total + info.file_size > ZIP_MAX_TOTAL:
-                    skipped.append(f"{info.filename} (too large: {info.file_size} bytes)")
-                    continue
-                total += info.file_size
-                dest.parent.mkdir(parents=True, exist_ok=True)
-                with zf.open(info) as src, open(dest, "xb") as out:
-                    shutil.copyfileobj(_capped(src, ZIP_MAX_FILE), out)
+                try:
+                    total += _extract_member(zf, info, target, total, skipped)
+                except (OSError, ValueError, zipfile.BadZipFile) as exc:  # this member only
+                    skipped.append(f"{info.filename} (not extracted: {exc})")
     except (zipfile.BadZipFile, OSError, ValueError) as exc:
         raise UsageError(f"{archive}: not a readable zip file ({exc})") from None
     return skipped
+
+
+def _extract_member(zf, info, target, total, skipped):
+    """Extract one member of the zip `zf` into `target` if it may be; its size in bytes."""
+    parts = _safe_parts(info.filename)
+    if info.is_dir():
+        return 0
+    if parts is None:
+        skipped.append(f"{info.filename} (a path outside the zip's folder)")
+        return 0
+    dest = target.joinpath(*parts)
+    if any(target.joinpath(*parts[:i]).is_symlink() for i in range(1, len(parts))):
+        skipped.append(f"{info.filename} (inside a symbolic link)")
+        return 0
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    if stat.S_ISLNK(info.external_attr >> 16):
+        os.symlink(os.devnull, dest)
+        return 0
+    if not parts[-1].lower().endswith(".ipynb"):
+        skipped.append(f"{info.filename} (not a notebook)")
+        return 0
+    if info.file_size > ZIP_MAX_FILE or total + info.file_size > ZIP_MAX_TOTAL:
+        skipped.append(f"{info.filename} (too large: {info.file_size} bytes)")
+        return 0
+    try:
+        with zf.open(info) as src, open(dest, "xb") as out:
+            shutil.copyfileobj(_capped(src, ZIP_MAX_FILE), out)
+    except (ValueError, zipfile.BadZipFile):
+        dest.unlink()       # no half-written notebook is graded
+        raise
+    return info.file_size
 
 
 def _safe_parts(name):
