@@ -345,3 +345,16 @@ def test_a_hostile_zip_costs_only_its_bad_members(tmp_path, monkeypatch):
     assert any("through_link" in s for s in skipped) and any("a.ipynb" in s for s in skipped)
     assert any("big.ipynb (too large" in s for s in skipped)
     assert sorted(p.name for p in target.iterdir()) == ["a.ipynb", "dir"]
+
+
+def test_no_worker_can_start(tiny, tmp_path, monkeypatch):
+    subs, out = tmp_path / "subs", tmp_path / "out"
+    write(subs, "alice.ipynb", solved())
+
+    def cannot_start(self):
+        raise OSError("no more processes")
+
+    monkeypatch.setattr(worker_module.Worker, "__init__", cannot_start)
+    assert grade(tiny, subs, out) == 3
+    assert rows(out)["alice"]["status"] == \
+        "grader error: grading worker failed to start (OSError)"

@@ -74,7 +74,7 @@ def _run_parallel(todo, options, jobs):
     if not todo:
         return
     workers = queue.Queue()
-    pool = [_worker_module().Worker() for _ in range(max(1, min(jobs, len(todo))))]
+    pool = [_new_worker() for _ in range(max(1, min(jobs, len(todo))))]
     for w in pool:
         workers.put(w)
     lock, stopping = threading.Lock(), threading.Event()
@@ -83,7 +83,7 @@ def _run_parallel(todo, options, jobs):
         with lock:
             pool.remove(worker)
             worker.close()
-            worker = _worker_module().Worker()
+            worker = _new_worker()
             pool.append(worker)
         return worker
 
@@ -127,6 +127,27 @@ def _attempt(exercise, student, path, options, worker):
     except Exception as exc:  # noqa: BLE001 -- the grader's own bug: not the student's grade
         result = grader_error(exercise, student, f"{type(exc).__name__} in the grader")
     return result, time.monotonic() - start
+
+
+def _new_worker():
+    """A grading worker; one that cannot even be started fails its jobs as grader errors."""
+    try:
+        return _worker_module().Worker()
+    except Exception as exc:  # noqa: BLE001 -- e.g. no process can be started right now
+        return _Unstarted(f"grading worker failed to start ({type(exc).__name__})")
+
+
+class _Unstarted:
+    """Stands for a worker that could not be started."""
+
+    def __init__(self, reason):
+        self.reason = reason
+
+    def wait_ready(self):
+        raise RuntimeError(self.reason)
+
+    def close(self):
+        pass
 
 
 def _worker_module():

@@ -9,6 +9,7 @@ result is a function of those alone.
 import hashlib
 import json
 import os
+import sys
 import tempfile
 from pathlib import Path
 
@@ -24,10 +25,14 @@ def set_problems(exercise, name, source=None, options=None):
     from ..release.write import ROOT
     path = Path(source) if source else ROOT / "source" / f"{name}.ipynb"
     problems = static_errors(path) + release_problems(path)
-    if not problems:
-        marks = source_marks([(exercise, path)], options or Options())[exercise.name]
-        problems = source_errors(name, path, marks)
-    return problems
+    if problems:
+        return problems
+    marks = source_marks([(exercise, path)], options or Options())[exercise.name]
+    if isinstance(marks, str):  # the machine failed, not the set: say so, do not refuse
+        print(f"grade: warning: the set's own source could not be graded ({marks}); it is "
+              "checked again on the next run", file=sys.stderr)
+        return []
+    return source_errors(name, path, marks)
 
 
 def release_problems(path):
