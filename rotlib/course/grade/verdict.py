@@ -1,4 +1,6 @@
 """One submission graded: run it, then judge what its probes printed, here in the grader."""
+import ast
+import json
 import re
 import secrets
 import sys
@@ -96,7 +98,6 @@ SYNTAX = ("SyntaxError", "IndentationError", "TabError")
 def _syntax_line(source):
     """The line of the first syntax error in a cell's `source` (IPython syntax), or None.
     Compiled here, never run."""
-    import ast
     from IPython.core.inputtransformer2 import TransformerManager
     try:
         ast.parse(TransformerManager().transform_cell(source))
@@ -124,7 +125,6 @@ def _at(line):
 
 def _raised(emitted):
     """The exception text the probe reported for the answer itself ("" if none)."""
-    import json
     try:
         value = json.loads(emitted or "null").get("value")
     except (ValueError, AttributeError):
