@@ -382,15 +382,27 @@ def test_kernel_cannot_signal_the_grader(graded):
     assert points(graded, "kills_parents") == (2, 3, 5)
 
 
+def _orphaned(proc):
+    """Is `proc` an orphan (re-parented to init, its grader gone)?"""
+    try:
+        return (proc / "stat").read_text().rsplit(")", 1)[1].split()[1] == "1"
+    except (OSError, IndexError):
+        return False
+
+
 def test_process_tree_is_killed(graded):
-    cmdlines = []
+    cmdlines, orphans = [], []
     for p in Path("/proc").iterdir():
         try:
-            cmdlines.append((p / "cmdline").read_bytes())
+            cmdline = (p / "cmdline").read_bytes()
         except OSError:
-            pass
+            continue
+        cmdlines.append(cmdline)
+        # a worker whose grader is alive belongs to a test running in parallel (xdist)
+        if b"rotlib.course.execute.worker" in cmdline and _orphaned(p):
+            orphans.append(cmdline)
     assert not any(b"987.654" in c for c in cmdlines)
-    assert not any(b"rotlib.course.execute.worker" in c for c in cmdlines)
+    assert not orphans
     assert points(graded, "leaves_process") == (2, 3, 5)
 
 
