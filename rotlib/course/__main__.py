@@ -1,4 +1,4 @@
-"""``python -m rotlib.course {release,grade} ...``: the teacher's two commands."""
+"""``python -m rotlib.course {release,grade,merge} ...``: the teacher's commands."""
 import argparse
 import importlib
 import sys
@@ -8,6 +8,7 @@ import sys
 COMMANDS = {
     "release": (".release", "write the student notebooks exercises/release/NAME.ipynb"),
     "grade": (".grade", "grade SUBMISSIONS/<student>.ipynb against an exercise set"),
+    "merge": (".grade.merge", "combine the output folders of sharded grade runs into one"),
 }
 
 

@@ -12,7 +12,8 @@ from pathlib import Path
 
 from ..execute import sandbox
 from ..report.feedback import feedback_text
-from ..report.table import write_csv
+from ..report import write_class_outputs
+from ..report.classreport import terminal_lines
 from .options import GRADER_VERSION
 from .verdict import grade_file
 
@@ -41,8 +42,9 @@ def grade_all(exercise, files, outdir, options, jobs):
         print(f"\ngrade: interrupted; {len(results)} of {len(files)} saved in {outdir}; "
               "rerun the same command to grade the rest", file=sys.stderr)
         return False
-    write_csv(outdir / "grades.csv", exercise, results.values())
-    progress.summary(outdir)
+    summary = write_class_outputs(outdir, exercise.name, [p.id for p in exercise.parts],
+                                  results.values())
+    progress.summary(outdir, terminal_lines(summary))
     return True
 
 
@@ -138,8 +140,9 @@ class _Progress:
         self.times[student] = (seconds, status)
         print(f"[{self.count}/{self.total}] {student} {status} {seconds:.1f}s", file=sys.stderr)
 
-    def summary(self, outdir):
-        """The slowest submissions (over twice the median and 2 s), and where the table is."""
+    def summary(self, outdir, class_lines=()):
+        """The slowest submissions (over twice the median and 2 s), the class in a few
+        lines, and where the table and the report are."""
         if self.times:
             median = statistics.median(t for t, _ in self.times.values())
             slow = sorted(((t, s, st) for s, (t, st) in self.times.items()
@@ -147,4 +150,7 @@ class _Progress:
             if slow:
                 print("grade: slowest: " + ", ".join(f"{s} {t:.1f}s ({st})"
                                                      for t, s, st in slow), file=sys.stderr)
-        print(f"grade: wrote {outdir / 'grades.csv'}", file=sys.stderr)
+        for line in class_lines:
+            print(f"grade: {line}", file=sys.stderr)
+        print(f"grade: wrote {outdir / 'grades.csv'} and {outdir / 'report.html'}",
+              file=sys.stderr)

@@ -1,1 +1,14 @@
-"""Report: what people read. Functions of result dicts only; nothing here runs code."""
+"""Report: what people read. Functions of result dicts only; nothing here runs code.
+
+:func:`write_class_outputs` is what every run that ends with a whole class writes (``grade``
+and ``merge``): ``grades.csv``, ``report.md`` and ``report.html``.
+"""
+
+
+def write_class_outputs(outdir, set_name, part_ids, results):
+    """Write the class's table and report in `outdir`; return the report's summary."""
+    from .classreport import write_report
+    from .table import write_csv
+    results = list(results)
+    write_csv(outdir / "grades.csv", part_ids, results)
+    return write_report(outdir, set_name, part_ids, results)

@@ -5,9 +5,8 @@ import os
 from .feedback import num
 
 
-def write_csv(path, exercise, results):
-    """``grades.csv``: student, one column per part, total, max, status."""
-    ids = [p.id for p in exercise.parts]
+def write_csv(path, ids, results):
+    """``grades.csv``: student, one column per part (`ids`, in order), total, max, status."""
     tmp = path.with_suffix(".csv.tmp")
     with open(tmp, "w", newline="", encoding="utf-8") as f:
         out = csv.writer(f)
