@@ -122,3 +122,54 @@ def test_merge_refuses_what_is_not_an_output(tmp_path, capsys):
     a, b = _out(tmp_path, "a", [result("b", 1, 1)]), _out(tmp_path, "b", [other])
     assert course_cli.main(["merge", str(a), str(b), "--out", str(tmp_path / "m2")]) == 2
     assert "several sets" in capsys.readouterr().err
+
+
+def test_adjust_is_applied_last_and_shown(klass, tmp_path, capsys):
+    out = _out(tmp_path, "a", [r for r in klass if r["student"] in ("post0", "blank")])
+    adjust = tmp_path / "adjust.csv"
+    adjust.write_text("student,part,points,reason\npost0,compose_fixed,1.5,"
+                      "\"the frames were right, one sign slipped\"\n")
+    merged = tmp_path / "m"
+    assert course_cli.main(["merge", str(out), "--out", str(merged), "--adjust", str(adjust)]) == 0
+    with open(merged / "grades.csv", newline="") as f:
+        rows = {r["student"]: r for r in csv.DictReader(f)}
+    assert rows["post0"]["compose_fixed"] == "1.5" and rows["post0"]["total"] == "6.5"
+    assert rows["blank"]["total"] == "0"
+    feedback = (merged / "feedback" / "post0.md").read_text()
+    assert "Adjusted by your teacher from 0 to 1.5 points: the frames were right" in feedback
+    saved = json.loads((merged / ".grades" / "post0.json").read_text())
+    assert saved["result"]["total"] == 5  # the saved grade stays as graded
+    adjust.write_text("student,part,points,reason\npost0,compose_fixed,9,too many\n")
+    assert course_cli.main(["merge", str(out), "--out", str(merged), "--adjust", str(adjust)]) == 2
+    assert "outside 0 to 2" in capsys.readouterr().err
+    adjust.write_text("student,part,points,reason\nnobody,compose_fixed,1,x\n")
+    assert course_cli.main(["merge", str(out), "--out", str(merged), "--adjust", str(adjust)]) == 2
+    assert "no submission of student 'nobody'" in capsys.readouterr().err
+
+
+def test_lms_files_and_excel(klass, tmp_path):
+    graded = [result("jose", 2, 5, status="ok"), result("ann", 0, 5)]
+    out = _out(tmp_path, "a", graded)
+    roster = tmp_path / "roster.csv"
+    roster.write_text("student,name,email,sis_login_id,section\n"
+                      "jose,José Núñez,jose@example.edu,jn12,Lab A\nann,Ann Lee,ann@example.edu,,\n",
+                      encoding="utf-8")
+    merged = tmp_path / "m"
+    assert course_cli.main(["merge", str(out), "--out", str(merged), "--roster", str(roster),
+                            "--format", "canvas", "--format", "moodle", "--excel",
+                            "--assignment", "ZYZ homework (4711)"]) == 0
+    with open(merged / "canvas.csv", newline="", encoding="utf-8") as f:
+        canvas = list(csv.reader(f))
+    assert canvas[0] == ["Student", "ID", "SIS User ID", "SIS Login ID", "Section",
+                         "ZYZ homework (4711)"]
+    assert canvas[1] == ["Points Possible", "", "", "", "", "7"]
+    assert ["Ann Lee", "", "", "ann", "", "5"] in canvas
+    assert ["José Núñez", "", "", "jn12", "Lab A", "7"] in canvas
+    with open(merged / "moodle.csv", newline="", encoding="utf-8") as f:
+        moodle = list(csv.DictReader(f))
+    ann = next(r for r in moodle if r["ID number"] == "ann")
+    assert ann["Email address"] == "ann@example.edu" and ann["ZYZ homework (4711)"] == "5"
+    assert ann["ZYZ homework (4711) feedback"] == "compose_fixed 0/2; my_zyz 5/5"
+    raw = (merged / "grades-excel.csv").read_bytes()
+    assert raw.startswith(b"\xef\xbb\xbfstudent,")
+    assert raw[3:] == (merged / "grades.csv").read_bytes()

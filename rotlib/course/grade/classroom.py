@@ -12,14 +12,16 @@ from pathlib import Path
 
 from ..execute import sandbox
 from ..report.feedback import feedback_text
-from ..report import write_class_outputs
 from ..report.classreport import terminal_lines
 from .options import GRADER_VERSION
+from .outputs import finish
 from .verdict import grade_file
 
 
-def grade_all(exercise, files, outdir, options, jobs):
-    """Grade `files` ({student: path}) into `outdir`; False if interrupted."""
+def grade_all(exercise, files, outdir, options, jobs, outputs=None):
+    """Grade `files` ({student: path}) into `outdir`; False if interrupted.
+
+    `outputs` (:class:`~.outputs.OutputOptions`) says what is written beside the table."""
     store = _Store(outdir, exercise, options)
     results, todo = {}, {}
     for student, path in files.items():
@@ -42,8 +44,7 @@ def grade_all(exercise, files, outdir, options, jobs):
         print(f"\ngrade: interrupted; {len(results)} of {len(files)} saved in {outdir}; "
               "rerun the same command to grade the rest", file=sys.stderr)
         return False
-    summary = write_class_outputs(outdir, exercise.name, [p.id for p in exercise.parts],
-                                  results.values())
+    summary = finish(outdir, exercise.name, [p.id for p in exercise.parts], results, outputs)
     progress.summary(outdir, terminal_lines(summary))
     return True
 

@@ -15,8 +15,10 @@ import os
 import sys
 from pathlib import Path
 
+from .adjust import check_adjustments
 from .classroom import grade_all
 from .exercise import load_set
+from .outputs import OutputOptions, add_output_arguments
 from .options import CELL_TIMEOUT, NOTEBOOK_TIMEOUT, Options, UsageError
 from .submissions import shard, submissions_in
 
@@ -43,6 +45,7 @@ def add_arguments(parser):
                         help="with --gradescope: where the submission is")
     parser.add_argument("--results", default="/autograder/results/results.json",
                         help="with --gradescope: the results.json to write")
+    add_output_arguments(parser)
     parser.set_defaults(func=run)
 
 
@@ -56,10 +59,12 @@ def run(args):
         if not args.submissions or not args.out:
             raise UsageError("give SUBMISSIONS and --out (or --gradescope)")
         files = shard(submissions_in(args.submissions), args.shard)
+        outputs = OutputOptions.from_args(args)
+        check_adjustments(outputs.adjustments, files, {p.id: p.points for p in exercise.parts})
     except UsageError as exc:
         print(f"grade: {exc}", file=sys.stderr)
         return 2
     options = Options(args.cell_timeout, args.timeout)
-    return 0 if grade_all(exercise, files, Path(args.out), options, args.jobs) else 130
+    return 0 if grade_all(exercise, files, Path(args.out), options, args.jobs, outputs) else 130
 
 

@@ -11,23 +11,27 @@ import shutil
 import sys
 from pathlib import Path
 
-from ..report import write_class_outputs
 from ..report.classreport import terminal_lines
 from .options import UsageError
+from .outputs import OutputOptions, add_output_arguments, finish
 
 
 def add_arguments(parser):
     """The ``merge`` subcommand's arguments."""
     parser.add_argument("outputs", nargs="+", help="output folders of grade runs (shards)")
     parser.add_argument("--out", required=True, help="the merged output folder (created)")
+    parser.add_argument("--roster", help="roster CSV (a student column; name, email... "
+                                         "fill the LMS files)")
+    add_output_arguments(parser)
     parser.set_defaults(func=run)
 
 
 def run(args):
     """Entry point of ``merge``: 0 when merged, 2 when the command cannot run."""
     try:
+        outputs = OutputOptions.from_args(args)
         saved = _saved_results([Path(p) for p in args.outputs])
-        merged = merge(saved, Path(args.out))
+        merged = merge(saved, Path(args.out), outputs)
     except UsageError as exc:
         print(f"merge: {exc}", file=sys.stderr)
         return 2
@@ -67,7 +71,7 @@ def _saved_results(outputs):
     return found
 
 
-def merge(saved, out):
+def merge(saved, out, outputs=None):
     """Copy the saved results and feedback into `out`; write the table and the report."""
     sets = {s["result"]["set"] for s, _, _ in saved.values()}
     if len(sets) > 1:
@@ -82,6 +86,6 @@ def merge(saved, out):
             shutil.copyfile(path, target)
         if feedback.is_file() and feedback.resolve() != (out / "feedback" / feedback.name).resolve():
             shutil.copyfile(feedback, out / "feedback" / feedback.name)
-    results = [s["result"] for s, _, _ in saved.values()]
-    part_ids = list(results[0]["parts"])
-    return write_class_outputs(out, sets.pop(), part_ids, results)
+    results = {student: s["result"] for student, (s, _, _) in saved.items()}
+    part_ids = list(next(iter(results.values()))["parts"])
+    return finish(out, sets.pop(), part_ids, results, outputs)

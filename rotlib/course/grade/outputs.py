@@ -1,0 +1,74 @@
+"""What a run writes beside ``grades.csv``, the same for ``grade`` and ``merge``: the
+teacher's overrides, gradebook files for an LMS, a spreadsheet copy."""
+import csv
+from dataclasses import dataclass, field
+
+from ..report import write_class_outputs
+from ..report.feedback import feedback_text
+from ..report.lms import FORMATS, write_excel_copy, write_lms_files
+from .adjust import apply_adjustments, read_adjustments
+from .options import UsageError
+
+
+def add_output_arguments(parser):
+    """The options shared by ``grade`` and ``merge``."""
+    parser.add_argument("--adjust", metavar="CSV",
+                        help="overrides applied last: columns student, part, points, reason")
+    parser.add_argument("--format", action="append", choices=FORMATS, default=[],
+                        help="also write that LMS's gradebook import file (canvas.csv, "
+                             "moodle.csv); repeat for both")
+    parser.add_argument("--assignment", help="the assignment's name in the LMS files "
+                                             "(default: the set's name)")
+    parser.add_argument("--excel", action="store_true",
+                        help="also write grades-excel.csv (UTF-8 with a byte-order mark)")
+
+
+@dataclass
+class OutputOptions:
+    """The parsed output options of a run."""
+    adjustments: list = field(default_factory=list)
+    formats: tuple = ()
+    assignment: str | None = None
+    excel: bool = False
+    roster: dict = field(default_factory=dict)   # student -> row of the roster CSV
+
+    @classmethod
+    def from_args(cls, args):
+        """From ``grade``'s or ``merge``'s arguments (UsageError on a bad adjust file)."""
+        rows = read_adjustments(args.adjust) if getattr(args, "adjust", None) else []
+        roster = read_roster_rows(args.roster) if getattr(args, "roster", None) else {}
+        return cls(rows, tuple(dict.fromkeys(getattr(args, "format", []) or [])),
+                   getattr(args, "assignment", None), bool(getattr(args, "excel", False)),
+                   roster)
+
+
+def read_roster_rows(path):
+    """``{student: row}`` of a roster CSV (a ``student`` column, other columns optional)."""
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as f:
+            reader = csv.DictReader(f)
+            if "student" not in (reader.fieldnames or []):
+                raise UsageError(f"{path}: a roster needs a 'student' column")
+            return {row["student"].strip(): {k: (v or "").strip() for k, v in row.items() if k}
+                    for row in reader if (row.get("student") or "").strip()}
+    except OSError as exc:
+        raise UsageError(f"cannot read {path}: {exc.strerror}") from None
+
+
+def finish(outdir, set_name, part_ids, results, outputs=None):
+    """Write everything a completed run writes; return the class summary.
+
+    `results` is ``{student: result}`` as graded (and saved); overrides are applied here, to
+    copies, and the feedback of each adjusted student is written again.
+    """
+    outputs = outputs or OutputOptions()
+    final = apply_adjustments(results, outputs.adjustments)
+    for student in {row[0] for row in outputs.adjustments}:
+        (outdir / "feedback" / f"{student}.md").write_text(feedback_text(final[student]),
+                                                           encoding="utf-8")
+    summary = write_class_outputs(outdir, set_name, part_ids, final.values())
+    write_lms_files(outdir, list(final.values()), outputs.formats,
+                    outputs.assignment or set_name, outputs.roster)
+    if outputs.excel:
+        write_excel_copy(outdir)
+    return summary
