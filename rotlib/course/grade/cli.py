@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 from .adjust import check_adjustments
+from ..report.gradescope import VISIBILITIES
 from .classroom import grade_all
 from .exercise import load_set
 from .outputs import OutputOptions, add_output_arguments
@@ -45,6 +46,8 @@ def add_arguments(parser):
                         help="with --gradescope: where the submission is")
     parser.add_argument("--results", default="/autograder/results/results.json",
                         help="with --gradescope: the results.json to write")
+    parser.add_argument("--visibility", default="visible", choices=VISIBILITIES,
+                        help="with --gradescope: when students see the part tests")
     add_output_arguments(parser)
     parser.set_defaults(func=run)
 

@@ -16,17 +16,19 @@ from .options import Options
 from .submissions import submissions_in
 
 
-def pick_submission(folder):
-    """The submitted notebook in `folder`: the only ``.ipynb``, or the largest of several."""
-    found = sorted(Path(folder).rglob("*.ipynb"), key=lambda p: (-p.stat().st_size, str(p)))
-    found = [p for p in found if ".ipynb_checkpoints" not in p.parts]
-    return found[0] if found else None
+def pick_submission(folder, set_name=""):
+    """``(notebook, how many were submitted)`` in `folder`: the one named like the set, else
+    the largest (``(None, 0)`` if none)."""
+    found = [p for p in Path(folder).rglob("*") if p.suffix.lower() == ".ipynb"
+             and ".ipynb_checkpoints" not in p.parts and p.is_file()]
+    found.sort(key=lambda p: (p.stem.lower() != set_name.lower(), -p.stat().st_size, str(p)))
+    return (found[0], len(found)) if found else (None, 0)
 
 
 def run(args, exercise):
     """``grade NAME --gradescope``: grade one submission, write ``args.results``."""
     start = time.monotonic()
-    path = pick_submission(args.submission_dir)
+    path, count = pick_submission(args.submission_dir, exercise.name)
     with tempfile.TemporaryDirectory(prefix="rotlib-gradescope-") as tmp:
         subs, out = Path(tmp) / "submissions", Path(tmp) / "out"
         subs.mkdir()
@@ -42,8 +44,9 @@ def run(args, exercise):
         result["status"] = "no notebook submitted"
     results = Path(args.results)
     results.parent.mkdir(parents=True, exist_ok=True)
-    results.write_text(json.dumps(results_json(result, time.monotonic() - start), indent=2),
-                       encoding="utf-8")
+    graded_file = path.relative_to(args.submission_dir).as_posix() if count > 1 else None
+    data = results_json(result, time.monotonic() - start, args.visibility, graded_file)
+    results.write_text(json.dumps(data, indent=2), encoding="utf-8")
     print(f"grade: {result['total']:g} / {result['max']:g} ({result['status']}); "
           f"wrote {results}", file=sys.stderr)
     return 0

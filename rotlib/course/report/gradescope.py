@@ -6,14 +6,22 @@ Gradescope reads ``/autograder/results/results.json``: a top-level ``score``,
 """
 from .feedback import num, sentence
 
+VISIBILITIES = ("visible", "hidden", "after_due_date", "after_published")
 
-def results_json(result, seconds):
-    """Gradescope's results dict for one graded submission (a result of :mod:`..grade`)."""
+
+def results_json(result, seconds, visibility="visible", graded_file=None):
+    """Gradescope's results dict for one graded submission (a result of :mod:`..grade`).
+
+    `visibility` applies to every part test (the teacher's choice, e.g. ``after_due_date``);
+    the overall score and status stay visible. `graded_file` names the notebook graded
+    when several were submitted."""
     tests = [{"name": f"{pid} ({num(p['max'])} pt)", "score": p["points"],
               "max_score": p["max"], "status": "passed" if p["points"] >= p["max"] else "failed",
-              "output": "\n".join([p["message"], *p["notes"]]), "visibility": "visible"}
+              "output": "\n".join([p["message"], *p["notes"]]), "visibility": visibility}
              for pid, p in result["parts"].items()]
     output = "Status: ok." if result["status"] == "ok" else f"Status: {result['status']}."
+    if graded_file:
+        output += f"\nGraded notebook: {graded_file}."
     if result["problems"]:
         output += "\n" + "\n".join(sentence(x) for x in result["problems"])
     return {"score": result["total"], "execution_time": round(seconds, 2), "output": output,
