@@ -30,9 +30,6 @@ Mistake codes (``Verdict.mistake``): see ``MISTAKES`` (e.g. ``pre_post_swapped``
 ``transpose``, ``degrees_for_radians``, ``atan2_swapped``, ``other_branch``,
 ``singular_unhandled``, ``roll_yaw_swapped``, ``forbidden``, ``not_answered``).
 """
-import hashlib
-import math
-
 from ._core import CHECKERS, MATRIX_TOL, MISTAKES, Verdict
 from .angles import (diagnose_angles as check_angles, diagnose_axis_angle as check_axis_angle,
                      diagnose_inverse_function as check_inverse_function,
@@ -48,15 +45,5 @@ from .plan import CheckPlan, plan_check
 __all__ = ["check_angles", "check_axis_angle", "check_compose_function", "check_determinant",
            "check_inverse_function", "check_is_rotation_function", "check_matrix",
            "check_nearest_rotation", "check_rotation_angle", "plan_check", "CheckPlan",
-           "Verdict", "forbidden_uses", "student_params", "CHECKERS", "MISTAKES", "MATRIX_TOL"]
+           "Verdict", "forbidden_uses", "CHECKERS", "MISTAKES", "MATRIX_TOL"]
 
-
-def student_params(student_id, n=3, low=-math.pi, high=math.pi):
-    """``n`` angles in [low, high) drawn from ``student_id``: room for per-student numbers.
-
-    Not used by the sets yet; a later checker may take ``params=student_params(...)`` so that
-    the grader recomputes each student's reference from the id.
-    """
-    digest = hashlib.sha256(str(student_id).encode()).digest()
-    return [low + (high - low) * int.from_bytes(digest[4 * i:4 * i + 4], "big") / 2**32
-            for i in range(n)]

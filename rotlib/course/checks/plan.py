@@ -25,11 +25,12 @@ def _check_line(line):
     return role.part, role.points
 
 
-def _safe_source(node, source):
-    """The source text of a problem-data expression, refused unless plain data over np/rl."""
+def _safe_source(node, source, names=()):
+    """The source text of a problem-data expression, refused unless plain data over np/rl
+    (and the set's per-student parameters `names`)."""
     for sub in ast.walk(node):
         bad = (not isinstance(sub, SAFE_NODES)
-               or (isinstance(sub, ast.Name) and sub.id not in SAFE_NAMES)
+               or (isinstance(sub, ast.Name) and sub.id not in SAFE_NAMES | set(names))
                or (isinstance(sub, ast.Attribute) and sub.attr.startswith("_")))
         if bad:
             raise ValueError("problem data may use only literals, np, rl and pi: "
@@ -53,8 +54,12 @@ def _the_call(body, source):
     return name, ast.get_source_segment(source, answer), call.keywords
 
 
-def plan_check(check_cell_source):
+def plan_check(check_cell_source, params=None):
     """Parse a CHECK cell (``ast``, no execution) into a :class:`CheckPlan`.
+
+    `params` (``{name: value}``) are the set's per-student parameters (a ``# VARIANT``
+    cell): problem data may use their names, and the plan evaluates with these values
+    (:meth:`CheckPlan.for_params` gives another student's plan).
 
     Raises
     ------
@@ -69,9 +74,11 @@ def plan_check(check_cell_source):
     except SyntaxError as exc:
         raise ValueError(f"check cell of {part!r} does not parse: {exc}") from None
     name, answer, keywords = _the_call(tree.body, code)
-    data = {k.arg: _safe_source(k.value, code) for k in keywords}
+    params = dict(params or {})
+    data = {k.arg: _safe_source(k.value, code, params) for k in keywords}
     forbid = ast.literal_eval(data.pop("forbid")) if "forbid" in data else ()
-    return CheckPlan(part, points, name, answer, tuple(sorted(data.items())), tuple(forbid))
+    return CheckPlan(part, points, name, answer, tuple(sorted(data.items())), tuple(forbid),
+                     tuple(params.items()))
 
 
 @dataclass(frozen=True)
@@ -83,6 +90,12 @@ class CheckPlan:
     answer_expr: str
     problem_source: tuple     # ((name, source text), ...) of the problem data
     forbid: tuple = ()
+    params: tuple = ()        # ((name, value), ...): one student's numbers (# VARIANT)
+
+    def for_params(self, params):
+        """This plan with another student's numbers."""
+        from dataclasses import replace
+        return replace(self, params=tuple(dict(params).items()))
 
     @property
     def is_function(self):
@@ -93,8 +106,8 @@ class CheckPlan:
     def problem(self):
         """The problem data, evaluated here (trusted: it comes from the instructor's source)."""
         import rotlib as rl
-        ns = {"np": np, "rl": rl, "pi": math.pi, "nan": math.nan, "inf": math.inf,
-              "__builtins__": {}}
+        ns = {**dict(self.params), "np": np, "rl": rl, "pi": math.pi, "nan": math.nan,
+              "inf": math.inf, "__builtins__": {}}
         return {name: eval(src, ns) for name, src in self.problem_source}  # noqa: S307
 
     def emit_code(self, hidden_source, marker):

@@ -14,6 +14,7 @@ from ..execute import sandbox
 from ..report.feedback import feedback_text
 from ..report.classreport import terminal_lines
 from .options import GRADER_VERSION
+from .copies import with_copy_notes
 from .outputs import finish
 from .verdict import grade_file
 
@@ -44,7 +45,8 @@ def grade_all(exercise, files, outdir, options, jobs, outputs=None):
         print(f"\ngrade: interrupted; {len(results)} of {len(files)} saved in {outdir}; "
               "rerun the same command to grade the rest", file=sys.stderr)
         return False
-    summary = finish(outdir, exercise.name, [p.id for p in exercise.parts], results, outputs)
+    summary = finish(outdir, exercise.name, [p.id for p in exercise.parts],
+                     with_copy_notes(exercise, results), outputs)
     progress.summary(outdir, terminal_lines(summary))
     return True
 

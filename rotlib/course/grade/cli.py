@@ -37,6 +37,8 @@ def add_arguments(parser):
     parser.add_argument("--timeout", type=float, default=NOTEBOOK_TIMEOUT,
                         help=f"seconds a whole notebook may run (default {NOTEBOOK_TIMEOUT:g})")
     parser.add_argument("--source", help="instructor notebook to use instead of the set's")
+    parser.add_argument("--secret", help="the class secret (a file outside the repository) "
+                                         "that per-student numbers are drawn with")
     parser.add_argument("--gradescope", action="store_true",
                         help="grade the one notebook in --submission-dir, write --results")
     parser.add_argument("--shard", metavar="K/N",
@@ -56,7 +58,7 @@ def run(args):
     """Entry point of ``grade``: exit status 0 when the run completed."""
     from . import gradescope  # the one-submission mode of Gradescope's autograder
     try:
-        exercise = load_set(args.name, args.source)
+        exercise = load_set(args.name, args.source, _secret(args.secret))
         if args.gradescope:
             return gradescope.run(args, exercise)
         if not args.submissions or not args.out:
@@ -71,3 +73,15 @@ def run(args):
     return 0 if grade_all(exercise, files, Path(args.out), options, args.jobs, outputs) else 130
 
 
+
+
+def _secret(path):
+    """The class secret of ``--secret`` (None without it)."""
+    if path is None:
+        return None
+    from ..author.variants import read_secret
+    from ..release.write import ROOT
+    try:
+        return read_secret(path, project=ROOT.parent)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None

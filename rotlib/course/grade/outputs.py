@@ -1,9 +1,9 @@
 """What a run writes beside ``grades.csv``, the same for ``grade`` and ``merge``: the
 teacher's overrides, gradebook files for an LMS, a spreadsheet copy."""
-import csv
 from dataclasses import dataclass, field
 
 from ..report import write_class_outputs
+from ..roster import read_roster
 from ..report.feedback import feedback_text
 from ..report.lms import FORMATS, write_excel_copy, write_lms_files
 from .adjust import apply_adjustments, read_adjustments
@@ -43,16 +43,11 @@ class OutputOptions:
 
 
 def read_roster_rows(path):
-    """``{student: row}`` of a roster CSV (a ``student`` column, other columns optional)."""
+    """``{student: row}`` of a roster CSV (UsageError if unreadable)."""
     try:
-        with open(path, newline="", encoding="utf-8-sig") as f:
-            reader = csv.DictReader(f)
-            if "student" not in (reader.fieldnames or []):
-                raise UsageError(f"{path}: a roster needs a 'student' column")
-            return {row["student"].strip(): {k: (v or "").strip() for k, v in row.items() if k}
-                    for row in reader if (row.get("student") or "").strip()}
-    except OSError as exc:
-        raise UsageError(f"cannot read {path}: {exc.strerror}") from None
+        return read_roster(path)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def finish(outdir, set_name, part_ids, results, outputs=None):

@@ -8,9 +8,13 @@ from pathlib import Path
 from ..execute import notebook as graded_nb
 from ..execute.run import execute
 
+MAX_KEPT_EMITTED = 64 << 10
+"""Characters of a part's emitted values kept in the result (for copy detection)."""
+
 
 def grade_file(exercise, student, path, options, worker):
     """Grade one submitted file; return its result (a JSON-able dict)."""
+    exercise = exercise.for_student(student)   # the student's own numbers, if the set has any
     data = Path(path).read_bytes()
     try:
         nb = graded_nb.read_submission(data)
@@ -36,7 +40,7 @@ def _judge(exercise, student, graded, marker, records, reply, options):
     final = next((r for r in records if r.get("final")), None)
     started = any(r.get("event") == "kernel started" for r in records)
     problems = _problems(graded, records, cells, final, started, reply, options)
-    verdicts, notes = {}, {p: list(v) for p, v in graded.notes.items()}
+    verdicts, notes, emitted = {}, {p: list(v) for p, v in graded.notes.items()}, {}
     for index, part_id in graded.probes.items():
         part = next(p for p in exercise.parts if p.id == part_id)
         record = cells.get(index)
@@ -46,10 +50,13 @@ def _judge(exercise, student, graded, marker, records, reply, options):
             verdicts[part_id] = (0.0, f"Not graded: your notebook stopped before this part "
                                       f"could be checked ({reason}).", None)
         else:
-            verdicts[part_id] = _verdict(part, _emitted(record.get("stdout"), marker), graded)
+            emitted[part_id] = _emitted(record.get("stdout"), marker)
+            verdicts[part_id] = _verdict(part, emitted[part_id], graded)
     result = _result(exercise, student, verdicts, "; ".join(problems[:2]) or "ok",
                      problems, notes)
     result["cpu"] = reply.get("cpu")  # seconds of CPU: pytest, nbval and the kernel
+    if exercise.has_variants:  # kept to compare with the other students' numbers
+        result["emitted"] = {pid: e[:MAX_KEPT_EMITTED] for pid, e in emitted.items() if e}
     if not started and reply.get("kernel_error"):  # for the teacher: no student code ran
         print(f"grade: {student}: the kernel did not start:\n{reply['kernel_error']}",
               file=sys.stderr)

@@ -7,8 +7,10 @@ cells), cell ids kept from the source. The output is a function of the source al
 rerun writes byte-identical files.
 """
 import hashlib
+import sys
 from pathlib import Path
 
+from ..author import variants
 from ..author.format import cell_role, load_source, strip_solution
 
 ROOT = Path(__file__).resolve().parents[3] / "exercises"
@@ -27,9 +29,15 @@ def release_cell_id(set_name, index, cell):
     return hashlib.sha1(f"{set_name}:{index}".encode()).hexdigest()[:12]
 
 
-def _release_cell(set_name, index, cell):
-    """The student's version of one source cell, or ``None`` if it is instructor-only."""
+def _release_cell(set_name, index, cell, params_source=None):
+    """The student's version of one source cell, or ``None`` if it is instructor-only;
+    the VARIANT cell becomes `params_source` (the student's numbers)."""
     import nbformat
+    if variants.is_variant_cell(cell):
+        new = nbformat.v4.new_code_cell(params_source, metadata={
+            "rotlib": {"set": set_name, "role": "VARIANT"}})
+        new["id"] = release_cell_id(set_name, index, cell)
+        return new
     role = cell_role(cell)
     if role and role.role == "HIDDEN":
         return None
@@ -45,11 +53,16 @@ def _release_cell(set_name, index, cell):
     return new
 
 
-def release_notebook(source_path):
-    """The release notebook of one source, as text (nbformat JSON, sorted keys)."""
+def release_notebook(source_path, student=variants.GENERIC, secret=None):
+    """The release notebook of one source, as text (nbformat JSON, sorted keys): the
+    generic copy, or with `secret` the copy of `student` with their numbers."""
     import nbformat
     exercise = load_source(source_path)   # validates the format
-    cells = [_release_cell(exercise.name, i, c) for i, c in enumerate(exercise.notebook.cells)]
+    variant = variants.variant_source(exercise.notebook)
+    params = variants.params_cell_source(
+        variants.draw(variant, exercise.name, student, secret), student) if variant else None
+    cells = [_release_cell(exercise.name, i, c, params)
+             for i, c in enumerate(exercise.notebook.cells)]
     nb = nbformat.v4.new_notebook(cells=[c for c in cells if c is not None],
                                   metadata=NOTEBOOK_METADATA)
     nb.nbformat, nb.nbformat_minor = 4, 5
@@ -71,7 +84,37 @@ def release_all(root=ROOT, check=False):
     return stale
 
 
+def release_students(root, roster, secret):
+    """Write ``release/NAME/<student>.ipynb`` for every set with a VARIANT cell and every
+    student of `roster` (ids); return ``{set: count}``."""
+    import nbformat
+    written = {}
+    for source in sorted((root / "source").glob("*.ipynb")):
+        if variants.variant_source(nbformat.read(source, as_version=4)) is None:
+            continue
+        folder = root / "release" / source.stem
+        folder.mkdir(parents=True, exist_ok=True)
+        for student in roster:
+            (folder / f"{student}.ipynb").write_text(
+                release_notebook(source, student, secret), encoding="utf-8")
+        written[source.stem] = len(roster)
+    return written
+
+
 def _run(args):
+    if bool(args.roster) != bool(args.secret):
+        print("release: --roster and --secret go together", file=sys.stderr)
+        return 2
+    if args.roster:
+        from ..roster import read_roster
+        try:
+            secret = variants.read_secret(args.secret, project=ROOT.parent)
+            roster = list(read_roster(args.roster))
+        except ValueError as exc:
+            print(f"release: {exc}", file=sys.stderr)
+            return 2
+        for name, count in release_students(Path(args.root), roster, secret).items():
+            print(f"{count} student notebook(s) written in release/{name}/")
     stale = release_all(Path(args.root), check=args.check)
     verb = "out of date" if args.check else "written"
     print(f"{len(stale)} release notebook(s) {verb}" + (f": {', '.join(stale)}" if stale else ""))
@@ -84,4 +127,8 @@ def add_arguments(parser):
                         help="write nothing; exit 1 if exercises/release is out of date")
     parser.add_argument("--root", default=str(ROOT),
                         help="the exercises folder (with source/ and release/)")
+    parser.add_argument("--roster", help="with --secret: also write release/NAME/<student>"
+                                         ".ipynb with each student's numbers (sets with a "
+                                         "# VARIANT cell); a CSV with a student column")
+    parser.add_argument("--secret", help="the class secret (a file outside the repository)")
     parser.set_defaults(func=_run)

@@ -1,0 +1,131 @@
+"""Per-student numbers: determinism, release per student, grading and copy detection."""
+import csv
+import json
+import shutil
+from pathlib import Path
+
+import nbformat
+import pytest
+import rotlib as rl
+from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
+
+from rotlib.course import __main__ as course_cli
+from rotlib.course.author import variants
+
+SETUP = ("import numpy as np\nimport rotlib as rl\n"
+         "from rotlib.course.checks import check_matrix\n"
+         "from rotlib.course.author.variants import variant_rng\n"
+         "pi = np.pi\nrng = variant_rng('tiny')")
+VARIANT = "# VARIANT\nalpha = round(float(rng.uniform(0.3, 1.2)), 3)\naxis = str(rng.choice(['x', 'y']))"
+ANSWER = ("# ANSWER fixed\nR_a = None  # replace None\n### BEGIN SOLUTION\n"
+          "R_a = rl.rotz(alpha) @ {'x': rl.rotx, 'y': rl.roty}[axis](0.4)\n### END SOLUTION")
+CHECK = '# CHECK fixed 2\ncheck_matrix(R_a, steps=[(axis, 0.4, "current"), ("z", alpha, "fixed")])'
+ROSTER = ["alice", "bob", "carol", "dave", "erin"]
+
+
+def source():
+    cells = [new_markdown_cell("# Tiny set with variants"), new_code_cell(SETUP),
+             new_code_cell(VARIANT), new_code_cell(ANSWER), new_code_cell(CHECK)]
+    for i, c in enumerate(cells):
+        c["id"] = f"tiny-{i}"
+    return new_notebook(cells=cells)
+
+
+@pytest.fixture(scope="module")
+def course(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("variants")
+    root = tmp / "exercises"
+    (root / "source").mkdir(parents=True)
+    nbformat.write(source(), root / "source" / "tiny.ipynb")
+    secret = tmp / "secret.txt"
+    secret.write_text("class of 2027, keep it dark\n")
+    roster = tmp / "roster.csv"
+    roster.write_text("student\n" + "\n".join(ROSTER) + "\n")
+    assert course_cli.main(["release", "--root", str(root), "--roster", str(roster),
+                            "--secret", str(secret)]) == 0
+    return {"tmp": tmp, "root": root, "secret": secret, "roster": roster}
+
+
+def test_same_id_and_secret_same_numbers_and_different_ids_differ():
+    src = VARIANT.split("\n", 1)[1]
+    a1 = variants.draw(src, "tiny", "alice", b"k")
+    assert a1 == variants.draw(src, "tiny", "alice", b"k")
+    others = [variants.draw(src, "tiny", s, b"k") for s in ROSTER[1:]]
+    assert all(o != a1 for o in others)
+    assert variants.draw(src, "tiny", "alice", b"other secret") != a1
+    assert variants.draw(src, "tiny") == variants.draw(src, "tiny", secret=None)
+    assert variants.draw(src, "other_set", "alice", b"k") != a1
+
+
+def test_hidden_inputs_from_the_secret_are_not_in_the_public_source():
+    hidden = "HIDDEN = [rl.rotz(float(a)) for a in rng.uniform(-pi, pi, 3)]"
+    public = variants.hidden_inputs_source(hidden, "tiny")
+    classy = variants.hidden_inputs_source(hidden, "tiny", b"k")
+    assert public.startswith("HIDDEN = [np.array(") and classy != public
+    assert variants.hidden_inputs_source("HIDDEN = [rl.rotz(1.0)]", "tiny", b"k") == \
+        "HIDDEN = [rl.rotz(1.0)]"
+
+
+def test_secret_inside_the_repository_is_refused(tmp_path):
+    inside = Path(variants.__file__).resolve().parents[3] / "secret-test.txt"
+    with pytest.raises(ValueError, match="inside the course repository"):
+        variants.read_secret(inside, project=inside.parent)
+
+
+def _numbers(nb):
+    cell = next(c for c in nb.cells if c.get("metadata", {}).get("rotlib", {}).get("role") == "VARIANT")
+    ns = {}
+    exec(cell.source, ns)
+    return ns["alpha"], ns["axis"]
+
+
+def test_release_writes_one_notebook_per_student_and_a_generic_copy(course):
+    folder = course["root"] / "release" / "tiny"
+    assert sorted(p.stem for p in folder.glob("*.ipynb")) == sorted(ROSTER)
+    numbers = {s: _numbers(nbformat.read(folder / f"{s}.ipynb", as_version=4)) for s in ROSTER}
+    assert len(set(numbers.values())) == len(ROSTER)
+    generic = nbformat.read(course["root"] / "release" / "tiny.ipynb", as_version=4)
+    assert "generic copy" in generic.cells[2].source
+    assert "alice" in (folder / "alice.ipynb").read_text()
+    assert "BEGIN SOLUTION" not in (folder / "alice.ipynb").read_text()
+
+
+def _solve(nb, code):
+    nb = nbformat.from_dict(json.loads(json.dumps(nb)))
+    cell = next(c for c in nb.cells if c.source.startswith("# ANSWER fixed"))
+    cell.source = f"# ANSWER fixed\n{code}"
+    return nb
+
+
+def test_grading_with_variants_and_copy_detection(course):
+    folder, subs = course["root"] / "release" / "tiny", course["tmp"] / "subs"
+    subs.mkdir()
+    formula = "R_a = rl.rotz(alpha) @ {'x': rl.rotx, 'y': rl.roty}[axis](0.4)"
+    for s in ("alice", "bob"):   # solved on their own copies
+        nbformat.write(_solve(nbformat.read(folder / f"{s}.ipynb", as_version=4), formula),
+                       subs / f"{s}.ipynb")
+    alpha, axis = _numbers(nbformat.read(folder / "alice.ipynb", as_version=4))
+    alices = rl.rotz(alpha) @ {"x": rl.rotx, "y": rl.roty}[axis](0.4)
+    copied = f"R_a = np.array({alices.tolist()!r})"
+    nbformat.write(_solve(nbformat.read(folder / "carol.ipynb", as_version=4), copied),
+                   subs / "carol.ipynb")  # alice's numbers typed into carol's notebook
+    generic = nbformat.read(course["root"] / "release" / "tiny.ipynb", as_version=4)
+    nbformat.write(_solve(generic, formula), subs / "dave.ipynb")  # the self-study copy
+    out = course["tmp"] / "out"
+    assert course_cli.main(["grade", "tiny", str(subs), "--out", str(out), "--source",
+                            str(course["root"] / "source" / "tiny.ipynb"),
+                            "--secret", str(course["secret"])]) == 0
+    with open(out / "grades.csv", newline="") as f:
+        rows = {r["student"]: r for r in csv.DictReader(f)}
+    assert rows["alice"]["fixed"] == "2" and rows["bob"]["fixed"] == "2"
+    assert rows["carol"]["fixed"] == "0" and rows["dave"]["fixed"] == "0"
+    report = (out / "report.md").read_text()
+    assert "carol: fixed: the answer is right for alice's numbers" in report
+    assert "dave: fixed: the answer is right for the generic copy's numbers" in report
+    assert "alice" not in (out / "feedback" / "carol.md").read_text()
+    # without the secret everyone has the public numbers: the generic copy is right
+    out2 = course["tmp"] / "out2"
+    assert course_cli.main(["grade", "tiny", str(subs), "--out", str(out2), "--source",
+                            str(course["root"] / "source" / "tiny.ipynb")]) == 0
+    with open(out2 / "grades.csv", newline="") as f:
+        assert {r["student"]: r["fixed"] for r in csv.DictReader(f)}["dave"] == "2"
