@@ -7,8 +7,8 @@ graded results, so editing the file and running ``grade`` (or ``merge``) again r
 nothing and applies the new file.
 """
 import copy
-import csv
 
+from ..tables import read_rows
 from .options import UsageError
 
 COLUMNS = ("student", "part", "points", "reason")
@@ -17,24 +17,18 @@ COLUMNS = ("student", "part", "points", "reason")
 def read_adjustments(path):
     """The rows of `path` as ``[(student, part, points, reason)]``, validated for form."""
     try:
-        with open(path, newline="", encoding="utf-8-sig") as f:
-            reader = csv.DictReader(f)
-            missing = [c for c in COLUMNS if c not in (reader.fieldnames or [])]
-            if missing:
-                raise UsageError(f"{path}: missing column(s) {', '.join(missing)} "
-                                 f"(columns: {', '.join(COLUMNS)})")
-            rows = []
-            for line, row in enumerate(reader, start=2):
-                try:
-                    points = float(row["points"])
-                except (TypeError, ValueError):
-                    raise UsageError(f"{path}, line {line}: points {row['points']!r} "
-                                     "is not a number") from None
-                rows.append((row["student"].strip(), row["part"].strip(), points,
-                             (row["reason"] or "").strip()))
-            return rows
-    except OSError as exc:
-        raise UsageError(f"cannot read {path}: {exc.strerror}") from None
+        table = read_rows(path, COLUMNS)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    rows = []
+    for line, row in table:
+        try:
+            points = float(row["points"])
+        except ValueError:
+            raise UsageError(f"{path}, line {line}: points {row['points']!r} "
+                             "is not a number") from None
+        rows.append((row["student"], row["part"], points, row["reason"]))
+    return rows
 
 
 def check_adjustments(rows, students, part_max):

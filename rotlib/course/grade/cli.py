@@ -65,7 +65,8 @@ def run(args):
             raise UsageError("give SUBMISSIONS and --out (or --gradescope)")
         files = shard(submissions_in(args.submissions), args.shard)
         outputs = OutputOptions.from_args(args)
-        check_adjustments(outputs.adjustments, files, {p.id: p.points for p in exercise.parts})
+        check_adjustments(outputs.adjustments, files, {p.id: p.points for p in
+                                                        exercise.parts + exercise.written})
     except UsageError as exc:
         print(f"grade: {exc}", file=sys.stderr)
         return 2

@@ -9,6 +9,7 @@ import hashlib
 from pathlib import Path
 
 from ..author import variants
+from ..author.written import written_parts
 from ..execute.notebook import Part
 from .options import UsageError
 
@@ -16,8 +17,9 @@ from .options import UsageError
 class ExerciseSet:
     """The instructor's side of a set, as the grader needs it."""
 
-    def __init__(self, name, parts, source_bytes, variant_source=None, secret=None):
-        self.name, self.parts = name, parts
+    def __init__(self, name, parts, source_bytes, variant_source=None, secret=None,
+                 written=()):
+        self.name, self.parts, self.written = name, parts, list(written)
         self.variant_source, self.secret = variant_source, secret
         digest = hashlib.sha256(source_bytes)
         if secret is not None:  # other numbers, other grades: part of every result's key
@@ -67,6 +69,7 @@ def load_set(name, source=None, secret=None):
         variant = variants.variant_source(exercise.notebook)
         public = variants.draw(variant, name)
         plans = [plan_check(p.check_source, public) for p in exercise.parts]
+        written = written_parts(exercise.notebook)
     except ValueError as exc:
         raise UsageError(f"exercise set {name!r} is malformed: {exc}") from None
     cells = exercise.notebook.cells
@@ -78,4 +81,4 @@ def load_set(name, source=None, secret=None):
     parts = [Part(p.id, p.points, as_released(p.answer_cell), as_released(p.check_cell),
                   variants.hidden_inputs_source(p.hidden_source, name, secret), plan)
              for p, plan in zip(exercise.parts, plans)]
-    return ExerciseSet(name, parts, path.read_bytes(), variant, secret)
+    return ExerciseSet(name, parts, path.read_bytes(), variant, secret, written)

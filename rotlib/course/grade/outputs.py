@@ -3,15 +3,18 @@ teacher's overrides, gradebook files for an LMS, a spreadsheet copy."""
 from dataclasses import dataclass, field
 
 from ..report import write_class_outputs
-from ..roster import read_roster
+from ..tables import read_roster
 from ..report.feedback import feedback_text
 from ..report.lms import FORMATS, write_excel_copy, write_lms_files
 from .adjust import apply_adjustments, read_adjustments
+from .manual import apply_manual, read_manual, write_written_csv
 from .options import UsageError
 
 
 def add_output_arguments(parser):
     """The options shared by ``grade`` and ``merge``."""
+    parser.add_argument("--manual", metavar="CSV",
+                        help="written.csv with the teacher's points and comments filled in")
     parser.add_argument("--adjust", metavar="CSV",
                         help="overrides applied last: columns student, part, points, reason")
     parser.add_argument("--format", action="append", choices=FORMATS, default=[],
@@ -27,6 +30,7 @@ def add_output_arguments(parser):
 class OutputOptions:
     """The parsed output options of a run."""
     adjustments: list = field(default_factory=list)
+    manual: dict = field(default_factory=dict)    # (student, part) -> (answer, points, comment)
     formats: tuple = ()
     assignment: str | None = None
     excel: bool = False
@@ -36,8 +40,9 @@ class OutputOptions:
     def from_args(cls, args):
         """From ``grade``'s or ``merge``'s arguments (UsageError on a bad adjust file)."""
         rows = read_adjustments(args.adjust) if getattr(args, "adjust", None) else []
+        manual = read_manual(args.manual) if getattr(args, "manual", None) else {}
         roster = read_roster_rows(args.roster) if getattr(args, "roster", None) else {}
-        return cls(rows, tuple(dict.fromkeys(getattr(args, "format", []) or [])),
+        return cls(rows, manual, tuple(dict.fromkeys(getattr(args, "format", []) or [])),
                    getattr(args, "assignment", None), bool(getattr(args, "excel", False)),
                    roster)
 
@@ -57,8 +62,10 @@ def finish(outdir, set_name, part_ids, results, outputs=None):
     copies, and the feedback of each adjusted student is written again.
     """
     outputs = outputs or OutputOptions()
-    final = apply_adjustments(results, outputs.adjustments)
-    for student in {row[0] for row in outputs.adjustments}:
+    write_written_csv(outdir, results)
+    final = apply_adjustments(apply_manual(results, outputs.manual), outputs.adjustments)
+    part_ids = list(part_ids) + [pid for pid in _written_ids(results) if pid not in part_ids]
+    for student in {row[0] for row in outputs.adjustments} | _with_written(results):
         (outdir / "feedback" / f"{student}.md").write_text(feedback_text(final[student]),
                                                            encoding="utf-8")
     summary = write_class_outputs(outdir, set_name, part_ids, final.values())
@@ -67,3 +74,12 @@ def finish(outdir, set_name, part_ids, results, outputs=None):
     if outputs.excel:
         write_excel_copy(outdir)
     return summary
+
+
+def _written_ids(results):
+    """The written parts' ids, in the order of the first result that has them."""
+    return list(next((r["written"] for r in results.values() if r.get("written")), {}))
+
+
+def _with_written(results):
+    return {s for s, r in results.items() if r.get("written")}

@@ -5,6 +5,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+from ..author.written import collect_answers
 from ..execute import notebook as graded_nb
 from ..execute.run import execute
 
@@ -19,13 +20,22 @@ def grade_file(exercise, student, path, options, worker):
     try:
         nb = graded_nb.read_submission(data)
     except graded_nb.Unreadable as exc:
-        return _result(exercise, student, {}, str(exc), [], {})
+        return _with_written(_result(exercise, student, {}, str(exc), [], {}), exercise, None)
     marker = "@@rotlib-" + secrets.token_hex(16) + "@@"
     graded = graded_nb.build(nb, exercise.parts, marker)
     with tempfile.TemporaryDirectory(prefix="rotlib-grade-", ignore_cleanup_errors=True) as root:
         records, reply = execute(graded, Path(root), options, worker)
-    return _judge(exercise, student, graded, marker, records, reply, options)
+    result = _judge(exercise, student, graded, marker, records, reply, options)
+    return _with_written(result, exercise, nb)
 
+
+def _with_written(result, exercise, nb):
+    """`result` with the student's written answers (text for a person to grade)."""
+    if exercise.written:
+        texts = collect_answers(nb, exercise.written) if nb is not None else {}
+        result["written"] = {w.id: {"text": texts.get(w.id, ""), "max": w.points}
+                             for w in exercise.written}
+    return result
 
 
 def _emitted(stdout, marker):

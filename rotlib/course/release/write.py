@@ -106,7 +106,7 @@ def _run(args):
         print("release: --roster and --secret go together", file=sys.stderr)
         return 2
     if args.roster:
-        from ..roster import read_roster
+        from ..tables import read_roster
         try:
             secret = variants.read_secret(args.secret, project=ROOT.parent)
             roster = list(read_roster(args.roster))
