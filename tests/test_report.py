@@ -173,3 +173,25 @@ def test_lms_files_and_excel(klass, tmp_path):
     raw = (merged / "grades-excel.csv").read_bytes()
     assert raw.startswith(b"\xef\xbb\xbfstudent,")
     assert raw[3:] == (merged / "grades.csv").read_bytes()
+
+
+def test_late_work_is_flagged_and_penalised(tmp_path, capsys):
+    on_time = result("early", 2, 5, submitted="2027-03-01T20:00:00+00:00")
+    late = result("late", 2, 5, submitted="2027-03-03T01:00:00+00:00")        # 25 h late
+    excused = result("excused", 2, 5, submitted="2027-03-03T01:00:00+00:00")  # own deadline
+    out = _out(tmp_path, "a", [on_time, late, excused])
+    roster = tmp_path / "roster.csv"
+    roster.write_text("student,deadline\nearly,\nlate,\nexcused,2027-03-05T00:00+00:00\n")
+    merged = tmp_path / "m"
+    assert course_cli.main(["merge", str(out), "--out", str(merged), "--roster", str(roster),
+                            "--deadline", "2027-03-02T00:00+00:00", "--late-penalty", "0.1"]) == 0
+    with open(merged / "grades.csv", newline="") as f:
+        rows = {r["student"]: r for r in csv.DictReader(f)}
+    assert rows["early"]["status"] == "ok" and rows["early"]["total"] == "7"
+    assert rows["excused"]["status"] == "ok" and rows["excused"]["total"] == "7"
+    assert rows["late"]["status"] == "ok; late by 25.0 h"
+    assert rows["late"]["total"] == "5.6" and rows["late"]["my_zyz"] == "4"   # 2 days: -20 %
+    assert "20 % of the points deducted" in (merged / "feedback" / "late.md").read_text()
+    assert "## Late submissions (1)" in (merged / "report.md").read_text()
+    assert course_cli.main(["merge", str(out), "--out", str(merged), "--deadline", "soon"]) == 2
+    assert "not a date and time" in capsys.readouterr().err

@@ -15,6 +15,7 @@ from ..report.feedback import feedback_text
 from ..report.classreport import terminal_lines
 from .options import GRADER_VERSION
 from .copies import with_copy_notes
+from .late import submitted_at
 from .outputs import finish
 from .verdict import grade_file
 
@@ -38,6 +39,7 @@ def grade_all(exercise, files, outdir, options, jobs, outputs=None):
         for student, result, seconds in _run_parallel(exercise, todo, options, jobs):
             result["unsandboxed"] = not sandbox.landlock_abi()
             result["seconds"] = round(seconds, 3)
+            result["submitted"] = submitted_at(Path(files[student]))
             store.save(student, files[student], result)
             results[student] = result
             progress.done(student, result["status"], seconds)

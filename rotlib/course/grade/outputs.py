@@ -7,6 +7,7 @@ from ..tables import read_roster
 from ..report.feedback import feedback_text
 from ..report.lms import FORMATS, write_excel_copy, write_lms_files
 from .adjust import apply_adjustments, read_adjustments
+from .late import apply_lateness, parse_deadline
 from .manual import apply_manual, read_manual, write_written_csv
 from .options import UsageError
 
@@ -22,6 +23,12 @@ def add_output_arguments(parser):
                              "moodle.csv); repeat for both")
     parser.add_argument("--assignment", help="the assignment's name in the LMS files "
                                              "(default: the set's name)")
+    parser.add_argument("--deadline", help="submissions modified after it are flagged late "
+                                           "(ISO 8601, e.g. 2027-03-01T23:59; a roster "
+                                           "'deadline' column overrides it per student)")
+    parser.add_argument("--late-penalty", type=float, default=0.0, metavar="F",
+                        help="with a deadline: the fraction of the points lost per started "
+                             "day late (e.g. 0.1; default 0: flagged only)")
     parser.add_argument("--excel", action="store_true",
                         help="also write grades-excel.csv (UTF-8 with a byte-order mark)")
 
@@ -35,6 +42,8 @@ class OutputOptions:
     assignment: str | None = None
     excel: bool = False
     roster: dict = field(default_factory=dict)   # student -> row of the roster CSV
+    deadline: object = None                      # an aware datetime, or None
+    late_penalty: float = 0.0
 
     @classmethod
     def from_args(cls, args):
@@ -42,9 +51,13 @@ class OutputOptions:
         rows = read_adjustments(args.adjust) if getattr(args, "adjust", None) else []
         manual = read_manual(args.manual) if getattr(args, "manual", None) else {}
         roster = read_roster_rows(args.roster) if getattr(args, "roster", None) else {}
+        deadline = getattr(args, "deadline", None)
+        penalty = float(getattr(args, "late_penalty", 0.0) or 0.0)
+        if not 0 <= penalty <= 1:
+            raise UsageError(f"--late-penalty is a fraction per day, 0 to 1, not {penalty:g}")
         return cls(rows, manual, tuple(dict.fromkeys(getattr(args, "format", []) or [])),
                    getattr(args, "assignment", None), bool(getattr(args, "excel", False)),
-                   roster)
+                   roster, parse_deadline(deadline) if deadline else None, penalty)
 
 
 def read_roster_rows(path):
@@ -63,9 +76,13 @@ def finish(outdir, set_name, part_ids, results, outputs=None):
     """
     outputs = outputs or OutputOptions()
     write_written_csv(outdir, results)
-    final = apply_adjustments(apply_manual(results, outputs.manual), outputs.adjustments)
+    final = apply_manual(results, outputs.manual)
+    final = apply_lateness(final, outputs.deadline, outputs.roster, outputs.late_penalty)
+    final = apply_adjustments(final, outputs.adjustments)
     part_ids = list(part_ids) + [pid for pid in _written_ids(results) if pid not in part_ids]
-    for student in {row[0] for row in outputs.adjustments} | _with_written(results):
+    rewritten = {row[0] for row in outputs.adjustments} | _with_written(results)
+    rewritten |= {s for s, r in final.items() if r.get("late_hours")}
+    for student in rewritten:
         (outdir / "feedback" / f"{student}.md").write_text(feedback_text(final[student]),
                                                            encoding="utf-8")
     summary = write_class_outputs(outdir, set_name, part_ids, final.values())

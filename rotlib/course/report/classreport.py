@@ -33,6 +33,8 @@ def terminal_lines(summary):
         common = f"; most common mistake: {top[1]} ({len(top[2])})" if top else ""
         lines.append(f"  {p.id}: mean {p.mean:.2f} / {p.max:g}, full points {p.full} of "
                      f"{p.graded}{common}")
+    if summary.late:
+        lines.append(f"  {len(summary.late)} late submission(s)")
     if summary.grader_errors:
         lines.append(f"  {len(summary.grader_errors)} grader error(s): rerun to grade them")
     return lines
@@ -80,6 +82,9 @@ def markdown(summary):
     if s.integrity:
         out += ["", "## Integrity notes (for the teacher only)", ""]
         out += [f"- {_md(student)}: {_md(note)}" for student, note in s.integrity]
+    if s.late:
+        out += ["", f"## Late submissions ({len(s.late)})", ""]
+        out += [f"- {_md(st)}: {h:.1f} h after the deadline" for st, h in s.late]
     if s.slowest:
         out += ["", "## Slowest submissions", ""]
         out += [f"- {_md(st)}: {t:.1f} s ({_md(status)})" for st, t, status in s.slowest]
@@ -144,6 +149,10 @@ def page(summary):
         body.append("<h2>Integrity notes <span class='who'>(for the teacher only)</span></h2>"
                     "<table>" + "".join(f"<tr><td>{_h(a)}</td><td>{_h(b)}</td></tr>"
                                         for a, b in s.integrity) + "</table>")
+    if s.late:
+        body.append(f"<h2>Late submissions ({len(s.late)})</h2><table>" + "".join(
+            f"<tr><td>{_h(st)}</td><td class='n'>{h:.1f} h late</td></tr>" for st, h in s.late)
+            + "</table>")
     if s.slowest:
         body.append("<h2>Slowest submissions</h2><table>" + "".join(
             f"<tr><td>{_h(st)}</td><td class='n'>{t:.1f} s</td><td class='who'>{_h(status)}"

@@ -75,6 +75,7 @@ class ClassSummary:
     slowest: list                 # [(student, seconds, status)]
     integrity: list               # [(student, note)]
     grader_errors: list           # [(student, status)]
+    late: list = field(default_factory=list)   # [(student, hours late)], latest first
 
     @property
     def mean_total(self):
@@ -113,7 +114,9 @@ def summarize(set_name, part_ids, results, slowest=5):
         totals={r["student"]: float(r["total"]) for r in counted}, parts=parts,
         statuses=sorted(statuses.items(), key=lambda kv: (-len(kv[1]), kv[0])),
         slowest=sorted(timed, key=lambda t: -t[1])[:slowest], integrity=integrity,
-        grader_errors=[(r["student"], str(r["status"])) for r in results if is_grader_error(r)])
+        grader_errors=[(r["student"], str(r["status"])) for r in results if is_grader_error(r)],
+        late=sorted(((r["student"], float(r["late_hours"])) for r in results
+                     if r.get("late_hours")), key=lambda t: -t[1]))
 
 
 def _part(pid, maximum, results):
