@@ -442,8 +442,8 @@ def test_command_errors(graded, tmp_path, capsys):
 
 
 def test_shards_merge_without_regrading(graded, tmp_path, capsys):
-    """Two machines grade half the class each; their outputs, copied into one folder and
-    graded again, give the full table and nothing is graded twice."""
+    """Two machines grade half the class each; `merge` of their outputs writes the same table
+    and report as one run, and a later grade into the merged folder regrades nothing."""
     paths, merged = graded["paths"], tmp_path / "merged"
     subs = tmp_path / "subs"
     subs.mkdir()
@@ -454,13 +454,18 @@ def test_shards_merge_without_regrading(graded, tmp_path, capsys):
     for k in (1, 2):
         assert course_cli.main(["grade", "tiny", str(subs), "--out", str(tmp_path / f"m{k}"),
                                 "--shard", f"{k}/2", *common]) == 0
-        shutil.copytree(tmp_path / f"m{k}", merged, dirs_exist_ok=True)
+    assert course_cli.main(["merge", str(tmp_path / "m1"), str(tmp_path / "m2"),
+                            "--out", str(merged)]) == 0
+    with open(merged / "grades.csv", newline="") as f:
+        rows = {r["student"]: r for r in csv.DictReader(f)}
+    assert len(rows) == 5 and rows["transposed"]["total"] == "3"
     capsys.readouterr()
     assert course_cli.main(["grade", "tiny", str(subs), "--out", str(merged), *common]) == 0
     assert "5 of 5 already graded" in capsys.readouterr().err
     with open(merged / "grades.csv", newline="") as f:
-        rows = {r["student"]: r for r in csv.DictReader(f)}
-    assert len(rows) == 5 and rows["transposed"]["total"] == "3"
+        assert {r["student"]: r for r in csv.DictReader(f)} == rows
+    assert len(list((merged / "feedback").glob("*.md"))) == 5
+    assert "transposed" in (merged / "report.md").read_text()
 
 
 def test_without_landlock_grading_goes_on(graded, tmp_path):
