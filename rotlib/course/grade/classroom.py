@@ -13,8 +13,11 @@ from pathlib import Path
 from ..execute import sandbox
 from ..report.escape import escape
 from ..report.feedback import feedback_text
-from ..report.table import write_csv
+from ..report.classreport import terminal_lines
 from .options import GRADER_VERSION
+from .copies import with_copy_notes
+from .late import submitted_at
+from .outputs import finish
 from .verdict import grade_file, grader_error, is_grader_error, not_graded
 
 
@@ -23,11 +26,12 @@ ATTEMPTS = 3
 a fresh worker): a grader error is never a grade."""
 
 
-def grade_all(exercise, found, outdir, options, jobs, regrade=()):
+def grade_all(exercise, found, outdir, options, jobs, regrade=(), outputs=None):
     """Grade the :class:`~.submissions.Found` submissions into `outdir`.
 
-    `regrade` names students graded again even if saved (``True``: everyone). Returns the
-    results ``{student: result}``, or None if interrupted.
+    `regrade` names students graded again even if saved (``True``: everyone); `outputs`
+    (:class:`~.outputs.OutputOptions`) says what is written beside the table. Returns the
+    results ``{student: result}`` as graded, or None if interrupted.
     """
     store = _Store(outdir, exercise, options)
     results = {s: not_graded(exercise, s, status) for s, status in found.refused.items()}
@@ -50,6 +54,7 @@ def grade_all(exercise, found, outdir, options, jobs, regrade=()):
             if is_grader_error(result):  # not a result: a rerun grades it again
                 store.forget(student)
             else:
+                result["submitted"] = submitted_at(Path(found.files[student]))
                 store.save(student, found.files[student], result)
             results[student] = result
             progress.done(student, result["status"], seconds)
@@ -57,10 +62,11 @@ def grade_all(exercise, found, outdir, options, jobs, regrade=()):
         print(f"\ngrade: interrupted; {progress.count} of {len(found.files)} saved in "
               f"{outdir}; rerun the same command to grade the rest", file=sys.stderr)
         return None
-    for student, result in results.items():
+    final, summary = finish(outdir, exercise.name, [p.id for p in exercise.parts],
+                            with_copy_notes(exercise, results), outputs)
+    for student, result in final.items():
         store.feedback_for(student, result, found.notes.get(student, []))
-    write_csv(outdir / "grades.csv", exercise, results.values())
-    progress.summary(outdir, results)
+    progress.summary(outdir, results, terminal_lines(summary))
     return results
 
 
@@ -209,9 +215,9 @@ class _Progress:
         print(f"[{self.count}/{self.total}] {student} {escape(status, markdown=False)} "
               f"{seconds:.1f}s", file=sys.stderr)
 
-    def summary(self, outdir, results):
-        """The slowest submissions (over twice the median and 2 s), the grader errors, and
-        where the table is."""
+    def summary(self, outdir, results, class_lines=()):
+        """The slowest submissions (over twice the median and 2 s), the grader errors, the
+        class in a few lines, and where the table and the report are."""
         if self.times:
             median = statistics.median(t for t, _ in self.times.values())
             slow = sorted(((t, s, st) for s, (t, st) in self.times.items()
@@ -224,4 +230,7 @@ class _Progress:
             print(f"grade: {len(errors)} grader error(s), not saved (a failure of the grader "
                   f"or the machine, not a grade): {', '.join(errors)}; rerun the same command "
                   "to grade them again", file=sys.stderr)
-        print(f"grade: wrote {outdir / 'grades.csv'}", file=sys.stderr)
+        for line in class_lines:
+            print(f"grade: {line}", file=sys.stderr)
+        print(f"grade: wrote {outdir / 'grades.csv'} and {outdir / 'report.html'}",
+              file=sys.stderr)

@@ -21,9 +21,12 @@ import os
 import sys
 from pathlib import Path
 
+from ..report.gradescope import VISIBILITIES
+from .adjust import check_adjustments
 from .classroom import grade_all
 from .exercise import load_set
 from .options import CELL_TIMEOUT, NOTEBOOK_TIMEOUT, Options, UsageError
+from .outputs import OutputOptions, add_output_arguments
 from .submissions import apply_roster, read_roster, shard, submissions_folder, submissions_in
 from .verdict import is_grader_error
 
@@ -57,6 +60,8 @@ def add_arguments(parser):
                         help="student id from each file or folder name: a regular expression "
                              "with a named group (?P<id>...) (default: the file stem, or the "
                              "Canvas/Moodle rule)")
+    parser.add_argument("--secret", help="the class secret (a file outside the repository) "
+                                         "that per-student numbers are drawn with")
     parser.add_argument("--gradescope", action="store_true",
                         help="grade the one notebook in --submission-dir, write --results")
     parser.add_argument("--shard", metavar="K/N",
@@ -66,6 +71,9 @@ def add_arguments(parser):
                         help="with --gradescope: where the submission is")
     parser.add_argument("--results", default="/autograder/results/results.json",
                         help="with --gradescope: the results.json to write")
+    parser.add_argument("--visibility", default="visible", choices=VISIBILITIES,
+                        help="with --gradescope: when students see the part tests")
+    add_output_arguments(parser)
     parser.set_defaults(func=run)
 
 
@@ -74,7 +82,7 @@ def run(args):
     from . import gradescope  # the one-submission mode of Gradescope's autograder
     from .trust import set_problems
     try:
-        exercise = load_set(args.name, args.source)
+        exercise = load_set(args.name, args.source, _secret(args.secret))
         options = Options(args.cell_timeout, args.timeout)
         if args.gradescope:
             return gradescope.run(args, exercise)
@@ -91,10 +99,14 @@ def run(args):
             return EXIT_REFUSED
         for line in problems:
             print(f"grade: warning (--force): {line}", file=sys.stderr)
+        outputs = OutputOptions.from_args(args)
         with submissions_folder(args.submissions) as (folder, skipped):
             found = _discover(folder, exercise, args, skipped)
+            check_adjustments(outputs.adjustments, found.students | set(found.refused),
+                              {p.id: p.points for p in exercise.parts + exercise.written})
             results = grade_all(exercise, found, Path(args.out), options, args.jobs,
-                                regrade=True if args.force else set(args.regrade))
+                                regrade=True if args.force else set(args.regrade),
+                                outputs=outputs)
     except UsageError as exc:
         print(f"grade: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -120,3 +132,15 @@ def _discover(folder, exercise, args, skipped):
     for student, status in sorted(found.refused.items()):
         print(f"grade: {student}: {status}", file=sys.stderr)
     return shard(found, args.shard)
+
+
+def _secret(path):
+    """The class secret of ``--secret`` (None without it)."""
+    if path is None:
+        return None
+    from ..author.variants import read_secret
+    from ..release.write import ROOT
+    try:
+        return read_secret(path, project=ROOT.parent)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None

@@ -44,8 +44,9 @@ def run(args, exercise):
         result = results.get("submission") or not_graded(exercise, "submission", "interrupted")
     results_path = Path(args.results)
     results_path.parent.mkdir(parents=True, exist_ok=True)
-    results_path.write_text(json.dumps(results_json(result, time.monotonic() - start),
-                                       indent=2), encoding="utf-8")
+    graded_file = path.relative_to(folder).as_posix() if path is not None and skipped else None
+    data = results_json(result, time.monotonic() - start, args.visibility, graded_file)
+    results_path.write_text(json.dumps(data, indent=2), encoding="utf-8")
     print(f"grade: {result['total']:g} / {result['max']:g} ({result['status']}); "
           f"wrote {results_path}", file=sys.stderr)
     return 3 if is_grader_error(result) else 0

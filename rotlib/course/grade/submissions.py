@@ -17,7 +17,6 @@ Discovery rules (README, "For teachers: grading a class"):
   ``symlink: not graded``; anything else that is not graded is named on the terminal.
 """
 import contextlib
-import csv
 import hashlib
 import os
 import re
@@ -28,6 +27,7 @@ import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
+from .. import tables
 from .options import UsageError
 
 SYMLINK = "symlink: not graded"
@@ -288,16 +288,12 @@ class _capped:
 
 
 def read_roster(path):
-    """The student ids of a roster CSV (its ``student`` column), in order."""
+    """``{student: row}`` of a roster CSV, in file order: a ``student`` column, and optional
+    ones (``name``, ``email``, ``deadline``, LMS ids) for the LMS files and late work."""
     try:
-        with open(path, newline="", encoding="utf-8-sig") as f:
-            reader = csv.DictReader(f)
-            if "student" not in (reader.fieldnames or []):
-                raise UsageError(f"roster {path}: no 'student' column "
-                                 f"(columns: {', '.join(reader.fieldnames or [])})")
-            return [row["student"].strip() for row in reader if (row["student"] or "").strip()]
-    except OSError as exc:
-        raise UsageError(f"roster {path}: {exc.strerror}") from None
+        return tables.read_roster(path)
+    except ValueError as exc:
+        raise UsageError(f"roster {exc}") from None
 
 
 def apply_roster(found, roster):

@@ -7,20 +7,26 @@ import sys
 import tempfile
 from pathlib import Path
 
+from ..author.written import collect_answers
 from ..execute import notebook as graded_nb
 from ..execute.run import execute
 from .exercise import set_of
 
 GRADER_ERROR = "grader error"
 
+MAX_KEPT_EMITTED = 64 << 10
+"""Characters of a part's emitted values kept in the result (for copy detection)."""
+
 
 def grade_file(exercise, student, path, options, worker):
     """Grade one submitted file; return its result (a JSON-able dict)."""
+    exercise = exercise.for_student(student)   # the student's own numbers, if the set has any
     data = Path(path).read_bytes()
     try:
         nb = graded_nb.read_submission(data)
     except graded_nb.Unreadable as exc:
-        return _result(exercise, student, {}, str(exc), [], {})
+        return _with_written(_result(exercise, student, {}, str(exc), [], {}),
+                             exercise, None)
     belongs = set_of(nb, exercise)
     if belongs != exercise.name:
         seems = f" (it looks like the {belongs} set)" if belongs else ""
@@ -30,8 +36,17 @@ def grade_file(exercise, student, path, options, worker):
     graded = graded_nb.build(nb, exercise.parts, marker)
     with tempfile.TemporaryDirectory(prefix="rotlib-grade-", ignore_cleanup_errors=True) as root:
         records, reply = execute(graded, Path(root), options, worker)
-    return _judge(exercise, student, graded, marker, records, reply, options)
+    result = _judge(exercise, student, graded, marker, records, reply, options)
+    return _with_written(result, exercise, nb)
 
+
+def _with_written(result, exercise, nb):
+    """`result` with the student's written answers (text for a person to grade)."""
+    if exercise.written:
+        texts = collect_answers(nb, exercise.written) if nb is not None else {}
+        result["written"] = {w.id: {"text": texts.get(w.id, ""), "max": w.points}
+                             for w in exercise.written}
+    return result
 
 
 def _emitted(stdout, marker):
@@ -52,7 +67,7 @@ def _judge(exercise, student, graded, marker, records, reply, options):
         return grader_error(exercise, student, "the kernel did not start")
     problems = _problems(graded, records, cells, final, reply, options)
     failed = _failures(graded, cells)
-    verdicts, notes = {}, {p: list(v) for p, v in graded.notes.items()}
+    verdicts, notes, emitted = {}, {p: list(v) for p, v in graded.notes.items()}, {}
     for index, part_id in graded.probes.items():
         part = next(p for p in exercise.parts if p.id == part_id)
         record = cells.get(index)
@@ -62,9 +77,9 @@ def _judge(exercise, student, graded, marker, records, reply, options):
             verdicts[part_id] = (0.0, f"Not graded: your notebook stopped before this part "
                                       f"could be checked ({reason}).", None)
         else:
-            emitted = _emitted(record.get("stdout"), marker)
-            verdicts[part_id] = (_consequence(emitted, index, failed)
-                                 or _verdict(part, emitted, graded))
+            emitted[part_id] = _emitted(record.get("stdout"), marker)
+            verdicts[part_id] = (_consequence(emitted[part_id], index, failed)
+                                 or _verdict(part, emitted[part_id], graded))
     result = _result(exercise, student, verdicts, "; ".join(problems[:2]) or "ok",
                      problems, notes)
     result["first_error"] = None
@@ -72,6 +87,8 @@ def _judge(exercise, student, graded, marker, records, reply, options):
         _, where, what, line = failed[0]
         result["first_error"] = f"{what[:1].upper()}{what[1:]} in {where}{_at(line)}"
     result["cpu"] = reply.get("cpu")  # seconds of CPU: pytest, nbval and the kernel
+    if exercise.has_variants:  # kept to compare with the other students' numbers
+        result["emitted"] = {pid: e[:MAX_KEPT_EMITTED] for pid, e in emitted.items() if e}
     return result
 
 
