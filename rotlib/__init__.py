@@ -11,6 +11,13 @@ Conventions, written down once:
   roll φ about z, pitch θ about y, yaw ψ about x.
 - Every function that takes a rotation matrix checks it and raises
   :class:`NotARotationError` (a ``ValueError``) naming what is wrong and by how much.
+- dtypes: integers and floats of any width (and object arrays of real numbers) are computed
+  in float64 and come back float64. A float16/float32 rotation is rounded beyond the default
+  ``tol=1e-9``; the error says so and suggests a tol (``pass tol=1e-6`` for float32).
+- Refused with ``rotlib._backend.InputTypeError`` (a ``TypeError`` and a ``ValueError``):
+  complex (even with zero imaginary part), bool, text, dates, ``None``, masked arrays.
+  Integers beyond float64 and non-finite values: ``ValueError``. :func:`is_rotation` never
+  raises: False for all of these (per sample with a masked entry for a masked array).
 
 The core imports only numpy; ``rotlib.symbolic`` (sympy) and ``rotlib.plot`` (matplotlib) are
 imported by their full names.

@@ -4,6 +4,9 @@ Each conversion in rotlib is written once, as a function of scalar-like entries 
 ``m`` that supplies ``atan2, hypot, sqrt, cos, sin, where, abs``. For one rotation ``m`` is
 :data:`SCALAR` (the ``math`` module: about a microsecond per call, no array overhead); for a
 batch it is :data:`VECTOR` (numpy ufuncs over the whole batch at once, no Python loop).
+
+Every number that enters rotlib (angles, axes, matrices) goes through :func:`real_array` or
+the scalar fast paths beside it, so one set of rules decides what is a real number.
 """
 import math
 from types import SimpleNamespace
@@ -26,9 +29,93 @@ VECTOR = SimpleNamespace(
 SCALAR_TYPES = frozenset({float, int, np.float64})
 
 
+class InputTypeError(TypeError, ValueError):
+    """Input that is not real numbers: complex, bool, text, dates, masked arrays, objects.
+
+    Both a ``TypeError`` (the kind of value is wrong) and a ``ValueError`` (what rotlib raised
+    for such input before, and what callers catch), like numpy's ``AxisError``.
+    """
+
+
+#: dtype kinds, by what they are, for the messages of :func:`real_array`
+_NOT_REAL = {
+    "c": "complex numbers (the imaginary part would be dropped silently)",
+    "b": "booleans (True and False are not numbers here)",
+    "U": "text", "S": "bytes", "M": "dates", "m": "time spans", "V": "structured records",
+}
+_REAL_KINDS = frozenset("fiu")
+
+
 def is_scalar(x):
     """True for a plain Python/numpy real scalar (the fast single-rotation path)."""
     return type(x) in SCALAR_TYPES
+
+
+def finite_scalars(values, what):
+    """Whether Python/numpy real scalars are all finite; ValueError for an int beyond float64.
+
+    Each value is tested on its own: a sum of finite values can overflow.
+    """
+    try:
+        return all(map(math.isfinite, values))
+    except OverflowError:
+        digits = max(len(str(abs(v))) for v in values if type(v) is int)
+        raise ValueError(f"{what} must fit in float64: an integer of {digits} digits is "
+                         "beyond its range (about 1.8e308)") from None
+
+
+def real_array(x, what):
+    """``x`` as a float64 array, with the dtype it came in.
+
+    Accepted: Python and numpy integers and floats (float16/float32/longdouble are computed
+    in float64) and arrays or nested sequences of them, including object arrays of numbers
+    (``Fraction``, ``Decimal``, SymPy numbers).
+
+    Raises
+    ------
+    InputTypeError
+        For complex (even with a zero imaginary part), boolean, text, date and other
+        non-numbers, and for masked arrays (their mask would be lost: rotlib refuses them).
+    ValueError
+        For integers beyond the float64 range, or ragged sequences.
+    """
+    if type(x) is np.ndarray and x.dtype == np.float64:
+        return x, x.dtype
+    if isinstance(x, np.ma.MaskedArray):
+        raise InputTypeError(f"{what}: masked arrays are not supported (the mask would be "
+                             "lost); pass x.filled(value) or x.compressed()")
+    try:
+        a = np.asarray(x)
+        if a.dtype.kind == "O":                 # re-infer: object arrays hide bools, text ...
+            a = np.array(a.tolist())
+    except ValueError as exc:
+        raise ValueError(f"{what} must be real numbers or arrays of them ({exc})") from None
+    kind = a.dtype.kind
+    if kind in _NOT_REAL:
+        raise InputTypeError(f"{what} must be real numbers, got {_NOT_REAL[kind]} "
+                             f"(dtype {a.dtype})")
+    if kind in _REAL_KINDS:
+        return a.astype(np.float64, copy=False), a.dtype
+    if np.equal(a, None).any():                 # astype would make None a NaN
+        raise InputTypeError(f"{what} must be real numbers, got None")
+    try:                                        # objects: Fraction, Decimal, huge ints
+        return a.astype(np.float64), a.dtype
+    except OverflowError:
+        raise ValueError(f"{what} must fit in float64: an integer is beyond its range "
+                         "(about 1.8e308)") from None
+    except (TypeError, ValueError) as exc:
+        raise InputTypeError(f"{what} must be real numbers ({exc})") from None
+
+
+def precision_hint(dtype, err):
+    """For a rotation rejected at ``max |R^T R - I| = err``: a suggested tol if the input's
+    dtype is coarser than float64 and its rounding could explain ``err``, else ''."""
+    if dtype is None or dtype.kind != "f" or dtype.itemsize >= 8:
+        return ""
+    exponent = math.ceil(math.log10(8 * np.finfo(dtype).eps))
+    if not err <= 10.0 ** exponent:
+        return ""
+    return f"; {dtype} input is rounded to ~{np.finfo(dtype).eps:.0e}: pass tol=1e{exponent}"
 
 
 def angles(*values, degrees=False):
@@ -39,20 +126,19 @@ def angles(*values, degrees=False):
 
     Raises
     ------
+    InputTypeError
+        If an angle is not a real number (complex, bool, text, masked ...).
     ValueError
-        If an angle is not a finite real number, naming the first offender.
+        If an angle is not finite or beyond float64, naming the first offender.
     """
     if all(type(v) in SCALAR_TYPES for v in values):
-        if not math.isfinite(sum(values)):
+        if not finite_scalars(values, "angles"):
             bad = next(v for v in values if not math.isfinite(v))
             raise ValueError(f"angle must be finite, got {bad}")
         if degrees:
             return SCALAR, None, [math.radians(v) for v in values]
         return SCALAR, None, values
-    try:
-        arrays = [np.asarray(v, dtype=float) for v in values]
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"angles must be real numbers or arrays of them ({exc})") from None
+    arrays = [real_array(v, "angles")[0] for v in values]
     try:
         arrays = np.broadcast_arrays(*arrays)
     except ValueError:

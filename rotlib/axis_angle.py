@@ -14,7 +14,8 @@ import sys
 
 import numpy as np
 
-from ._backend import SCALAR_TYPES, is_scalar, matrix_from_angles
+from ._backend import (SCALAR_TYPES, finite_scalars, is_scalar, matrix_from_angles,
+                       real_array)
 from .so3 import DEFAULT_TOL, apply_to_rotations
 
 _DEFAULT_AXIS = (0.0, 0.0, 1.0)   # θ = 0: the axis is undefined; this is the convention
@@ -25,21 +26,19 @@ def _axis_components(k):
     """Check an axis (or a stack of them) and return its components, not yet normalised.
 
     Python floats for a single axis, arrays of the leading shape for a stack.
-    Raises ValueError for non-finite or wrongly shaped axes (zero axes: see _unit).
+    Raises InputTypeError (see :func:`rotlib._backend.real_array`) for non-real axes and
+    ValueError for non-finite or wrongly shaped axes (zero axes: see _unit).
     """
     if type(k) in (list, tuple) and len(k) == 3 and all(type(c) in SCALAR_TYPES for c in k):
-        x, y, z = float(k[0]), float(k[1]), float(k[2])      # one axis: no array needed
-        finite = math.isfinite(x + y + z)
+        finite = finite_scalars(k, "axis")                   # one axis: no array needed
+        x, y, z = (float(c) for c in k) if finite else k
     else:
-        try:
-            k = np.asarray(k, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"axis must be a real 3-vector ({exc})") from None
+        k = real_array(k, "axis")[0]
         if k.ndim == 0 or k.shape[-1] != 3:
             raise ValueError(f"axis must have shape (3,) or (..., 3), got {k.shape}")
         if k.shape == (3,):
             x, y, z = k.tolist()
-            finite = math.isfinite(x + y + z)
+            finite = finite_scalars((x, y, z), "axis")
         else:
             x, y, z = k[..., 0], k[..., 1], k[..., 2]
             finite = np.isfinite(k).all()

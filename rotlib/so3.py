@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from ._backend import CHUNK, SCALAR, VECTOR
+from ._backend import CHUNK, SCALAR, VECTOR, InputTypeError, precision_hint, real_array
 
 #: Default tolerance on ``max |R^T R - I|``: loose enough for matrices a notebook computes
 #: (products carry ~1e-16 noise per entry), tight enough to reject rounded hand-typed ones.
@@ -20,11 +20,25 @@ class NotARotationError(ValueError):
     or a reflection. The message names the failing property and its size."""
 
 
+class NotRealMatrixError(NotARotationError, InputTypeError):
+    """A matrix whose entries are not real numbers (complex, bool, text, masked array):
+    a :class:`NotARotationError` that is also a ``TypeError``."""
+
+
 def _as_float_array(R):
+    """``R`` as a float64 array and the dtype it came in (see :func:`rotlib._backend.real_array`).
+
+    Raises
+    ------
+    NotARotationError
+        When ``R`` is not real numbers (then also a TypeError) or exceeds float64.
+    """
     try:
-        return np.asarray(R, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise NotARotationError(f"not a rotation matrix: not a numeric array ({exc})") from None
+        return real_array(R, "entries")
+    except InputTypeError as exc:
+        raise NotRealMatrixError(f"not a rotation matrix: {exc}") from None
+    except ValueError as exc:
+        raise NotARotationError(f"not a rotation matrix: {exc}") from None
 
 
 def _orthonormality(r, m):
@@ -70,7 +84,7 @@ def apply_to_rotations(R, kernel, tol=DEFAULT_TOL):
     NotARotationError
         Naming the failing property, its size and (in a batch) the first offending index.
     """
-    R = _as_float_array(R)
+    R, dtype = _as_float_array(R)
     if R.shape == (3, 3):
         r = R.ravel().tolist()
         err, det = _orthonormality(r, SCALAR)
@@ -79,7 +93,7 @@ def apply_to_rotations(R, kernel, tol=DEFAULT_TOL):
             if bad:
                 raise NotARotationError(f"not a rotation matrix: contains non-finite values "
                                         f"({bad} of 9 entries)")
-        _raise_if_bad(err, det, tol, "")
+        _raise_if_bad(err, det, tol, "", dtype)
         return kernel(r, SCALAR), None
     if R.ndim < 2 or R.shape[-2:] != (3, 3):
         raise NotARotationError(
@@ -92,7 +106,7 @@ def apply_to_rotations(R, kernel, tol=DEFAULT_TOL):
             with np.errstate(over="ignore", invalid="ignore"):   # huge entries: err = inf
                 err, det = _orthonormality(r, VECTOR)
             if not (err.max() <= tol and det.min() > 0):
-                _raise_for_batch(r, err, det, tol, start, S)
+                _raise_for_batch(r, err, det, tol, start, S, dtype)
         values = kernel(r, VECTOR)
         if out is None:
             out = np.empty((n, len(values)))
@@ -109,14 +123,14 @@ def _entry_chunks(R):
         yield start, flat[start:start + CHUNK].T.copy()
 
 
-def _raise_for_batch(r, err, det, tol, start, S):
+def _raise_for_batch(r, err, det, tol, start, S, dtype):
     finite = np.isfinite(r).all(axis=0)
     if not finite.all():
         i = int(np.argmin(finite))
         raise NotARotationError("not a rotation matrix: contains non-finite values"
                                 f"{_where(S, start + i)}")
     i = int(np.argmax(err)) if err.max() > tol else int(np.argmin(det))
-    _raise_if_bad(float(err[i]), float(det[i]), tol, _where(S, start + i))
+    _raise_if_bad(float(err[i]), float(det[i]), tol, _where(S, start + i), dtype)
 
 
 def _where(S, flat_index):
@@ -125,10 +139,11 @@ def _where(S, flat_index):
     return f" at index {tuple(int(i) for i in np.unravel_index(flat_index, S))}"
 
 
-def _raise_if_bad(err, det, tol, where):
+def _raise_if_bad(err, det, tol, where, dtype=None):
     if not err <= tol:
         raise NotARotationError(f"not a rotation matrix{where}: columns not orthonormal "
-                                f"(max |R^T R - I| = {err:.2g}); tolerance is {tol:.2g}")
+                                f"(max |R^T R - I| = {err:.2g}); tolerance is {tol:.2g}"
+                                + precision_hint(dtype, err))
     if not det > 0:
         raise NotARotationError(f"not a rotation matrix{where}: determinant is {det:.6g} "
                                 "(a reflection), expected +1")
@@ -137,7 +152,10 @@ def _raise_if_bad(err, det, tol, where):
 def is_rotation(R, tol=DEFAULT_TOL):
     """Whether ``R`` is a rotation matrix: ``R^T R = I`` and ``det R = +1`` within ``tol``.
 
-    Never raises: NaN, infinite or non-numeric input and wrong shapes answer False.
+    Never raises: NaN, infinite or non-numeric input and wrong shapes answer False. So do
+    inputs that the checked functions refuse: complex, boolean or text entries, integers
+    beyond float64 (every sample False), and masked samples of a masked array (a sample with
+    a masked entry is not known to be a rotation; the others are checked on their data).
 
     Parameters
     ----------
@@ -159,19 +177,44 @@ def is_rotation(R, tol=DEFAULT_TOL):
     >>> rl.is_rotation([rl.rotx(1.0), 2 * rl.rotx(1.0)]).tolist()
     [True, False]
     """
+    if type(R) is np.ndarray and R.shape == (3, 3) and R.dtype == np.float64:
+        return _is_one_rotation(R, tol)                # the common case, in about 2 us
+    masked = None
+    if isinstance(R, np.ma.MaskedArray):
+        masked, R = np.ma.getmaskarray(R), np.ma.getdata(R)
     try:
-        R = np.asarray(R, dtype=float)
-    except (TypeError, ValueError):
-        return False
+        R = real_array(R, "entries")[0]
+    except ValueError:                                 # InputTypeError included
+        return _all_false(R)
     if R.ndim < 2 or R.shape[-2:] != (3, 3):
         return False
+    if R.shape == (3, 3) and masked is None:
+        return _is_one_rotation(R, tol)
     ok = np.empty(R.shape[:-2], dtype=bool)
     flat_ok = ok.reshape(-1)
     with np.errstate(invalid="ignore", over="ignore"):
         for start, r in _entry_chunks(R):
             err, det = _orthonormality(r, VECTOR)
             flat_ok[start:start + CHUNK] = (err <= tol) & (det > 0)   # NaN compares False
+    if masked is not None:
+        ok &= ~masked.any(axis=(-2, -1))
     return bool(ok) if ok.ndim == 0 else ok
+
+
+def _is_one_rotation(R, tol):
+    err, det = _orthonormality(R.ravel().tolist(), SCALAR)
+    return err <= tol and det > 0                      # NaN compares False
+
+
+def _all_false(R):
+    """False for every sample of what is shaped like a stack of 3x3 matrices, else False."""
+    try:
+        shape = np.shape(R)
+    except ValueError:                                 # ragged nested lists
+        return False
+    if len(shape) < 2 or shape[-2:] != (3, 3) or len(shape) == 2:
+        return False
+    return np.zeros(shape[:-2], dtype=bool)
 
 
 def nearest_rotation(M):
@@ -192,7 +235,8 @@ def nearest_rotation(M):
     Raises
     ------
     ValueError
-        For a wrong shape or non-finite entries.
+        For a wrong shape or non-finite entries; an ``InputTypeError`` (also a TypeError)
+        for entries that are not real numbers (complex, bool, text, masked arrays).
 
     Examples
     --------
@@ -201,7 +245,7 @@ def nearest_rotation(M):
     >>> bool(rl.is_rotation(M)), bool(rl.is_rotation(rl.nearest_rotation(M)))
     (False, True)
     """
-    M = np.asarray(M, dtype=float)
+    M = real_array(M, "matrix")[0]
     if M.ndim < 2 or M.shape[-2:] != (3, 3):
         raise ValueError(f"expected shape (3, 3) or (..., 3, 3), got {M.shape}")
     if not np.isfinite(M).all():
