@@ -14,8 +14,8 @@ import sys
 
 import numpy as np
 
-from ._backend import (SCALAR_TYPES, finite_scalars, is_scalar, matrix_from_angles,
-                       real_array)
+from ._backend import (CHUNK, SCALAR_TYPES, VECTOR, angles, finite_scalars, is_scalar,
+                       matrix_from_angles, real_array)
 from .so3 import DEFAULT_TOL, apply_to_rotations
 
 _DEFAULT_AXIS = (0.0, 0.0, 1.0)   # θ = 0: the axis is undefined; this is the convention
@@ -23,9 +23,9 @@ _UPSCALE = 2.0 ** 600             # exact rescaling of vectors whose squares are
 
 
 def _axis_components(k):
-    """Check an axis (or a stack of them) and return its components, not yet normalised.
+    """Check an axis (or a stack of them); not yet normalised.
 
-    Python floats for a single axis, arrays of the leading shape for a stack.
+    A tuple of three Python floats for a single axis, a float64 array S+(3,) for a stack.
     Raises InputTypeError (see :func:`rotlib._backend.real_array`) for non-real axes and
     ValueError for non-finite or wrongly shaped axes (zero axes: see _unit).
     """
@@ -39,9 +39,10 @@ def _axis_components(k):
         if k.shape == (3,):
             x, y, z = k.tolist()
             finite = finite_scalars((x, y, z), "axis")
+        elif not np.isfinite(k).all():
+            raise ValueError("axis contains non-finite values")
         else:
-            x, y, z = k[..., 0], k[..., 1], k[..., 2]
-            finite = np.isfinite(k).all()
+            return k
     if not finite:
         raise ValueError("axis contains non-finite values")
     return x, y, z
@@ -60,6 +61,45 @@ def _unit(m, x, y, z):
         n2 = x * x + y * y + z * z
     inv = 1.0 / m.sqrt(n2)
     return x * inv, y * inv, z * inv
+
+
+def _rodrigues_rows(k, t, out):
+    """R = c I + s [u]x + (1 - c) u u^T into ``out`` (n, 3, 3), u = k / |k|, chunk by chunk.
+
+    The batch form of :func:`_rodrigues` (same half-angle formulas), arranged for few ufunc
+    passes: the normalisation is folded into the coefficients, (1 - c) / |k|² and s / |k|,
+    and every entry is written straight into ``out``.
+    """
+    for start in range(0, len(t), CHUNK):
+        stop = start + CHUNK
+        x, y, z = k[start:stop, 0], k[start:stop, 1], k[start:stop, 2]
+        R = out[start:stop]
+        n2 = x * x
+        n2 += y * y
+        n2 += z * z
+        if not (n2.min() >= sys.float_info.min and n2.max() < math.inf):
+            x, y, z = _unit(VECTOR, x, y, z)         # zero, tiny or huge axes: rescaled
+            n2 = np.ones_like(x)
+        half = 0.5 * t[start:stop]
+        sh = np.sin(half)
+        ch = np.cos(half, out=half)
+        norm = np.sqrt(n2)
+        ch *= sh
+        ch /= norm
+        b = np.add(ch, ch, out=ch)                     # s_θ / |k| = 2 sin(θ/2) cos(θ/2) / |k|
+        sh *= sh
+        sh += sh                                       # vers θ = 1 - c_θ = 2 sin²(θ/2)
+        c = 1.0 - sh
+        a = np.divide(sh, n2, out=sh)                  # vers θ / |k|²
+        ax, ay, az = a * x, a * y, a * z
+        np.add(ax * x, c, out=R[:, 0, 0])
+        np.add(ay * y, c, out=R[:, 1, 1])
+        np.add(az * z, c, out=R[:, 2, 2])
+        bx, by, bz = b * x, b * y, b * z
+        for (i, j), p, q in (((0, 1), ax * y, bz), ((0, 2), ax * z, by), ((1, 2), ay * z, bx)):
+            np.subtract(p, q, out=R[:, i, j]) if i + j != 2 else np.add(p, q, out=R[:, i, j])
+            np.add(p, q, out=R[:, j, i]) if i + j != 2 else np.subtract(p, q, out=R[:, j, i])
+    return out
 
 
 def _rodrigues(m, t, kx, ky, kz):
@@ -107,7 +147,22 @@ def axis_angle_to_matrix(k, theta, degrees=False):
     """
     if degrees:                        # only theta: the axis components are not angles
         theta = math.radians(theta) if is_scalar(theta) else np.deg2rad(theta)
-    return matrix_from_angles(_rodrigues, theta, *_axis_components(k))
+    axis = _axis_components(k)
+    if type(axis) is tuple:
+        if is_scalar(theta):
+            return matrix_from_angles(_rodrigues, theta, *axis)
+        axis = np.array(axis)
+    t = np.asarray(angles(theta)[2][0], dtype=float)
+    try:
+        shape = np.broadcast_shapes(axis.shape[:-1], t.shape)
+    except ValueError:
+        raise ValueError(f"axis and angle shapes do not broadcast together: axes "
+                         f"{axis.shape}, angles {t.shape}") from None
+    out = np.empty(shape + (3, 3))
+    with np.errstate(over="ignore"):   # a huge axis: _unit rescales it
+        _rodrigues_rows(np.broadcast_to(axis, shape + (3,)).reshape(-1, 3),
+                        np.broadcast_to(t, shape).reshape(-1), out.reshape(-1, 3, 3))
+    return out
 
 
 def _axis_angle(r, m):

@@ -221,7 +221,14 @@ def nearest_rotation(M):
     """The rotation closest to ``M`` in the Frobenius norm (batched).
 
     With the SVD ``M = U S V^T``, the answer is ``U diag(1, 1, d) V^T`` with
-    ``d = sign det(U V^T)``, so a reflection is never returned.
+    ``d = sign det(U V^T)`` (the special-orthogonal Procrustes answer), so a reflection is
+    never returned. It is computed without an SVD: the answer maximises ``tr(R^T M)``, which
+    for R = R(q) is the quadratic form ``q^T K q`` of a symmetric 4x4 matrix K built from
+    sums and differences of the m_ij (Bar-Itzhack), so q is K's top eigenvector: its
+    eigenvalue by Newton's method on the characteristic polynomial, from an upper bound,
+    the vector from the adjugate of ``K - lambda I``. Matrices whose top eigenvalue is
+    (nearly) double, where the answer is ill-conditioned or not unique (e.g. M = 0), go to
+    the SVD.
 
     Parameters
     ----------
@@ -244,13 +251,124 @@ def nearest_rotation(M):
     >>> M = np.round(rl.rotz(0.5), 2)            # rounded to two decimals
     >>> bool(rl.is_rotation(M)), bool(rl.is_rotation(rl.nearest_rotation(M)))
     (False, True)
+    >>> np.allclose(rl.nearest_rotation(np.diag([3.0, 2.0, -1.0])), np.eye(3))  # det < 0
+    True
     """
     M = real_array(M, "matrix")[0]
     if M.ndim < 2 or M.shape[-2:] != (3, 3):
         raise ValueError(f"expected shape (3, 3) or (..., 3, 3), got {M.shape}")
     if not np.isfinite(M).all():
         raise ValueError("matrix contains non-finite values")
+    out = np.empty(M.shape)
+    flat = out.reshape(-1, 9)
+    with np.errstate(all="ignore"):                    # ill-conditioned samples: see below
+        for start, r in _entry_chunks(M):
+            R, hard = _nearest_by_quaternion(r)
+            block = flat[start:start + CHUNK]
+            block[...] = R.T
+            if hard.any():
+                block[hard] = _nearest_by_svd(r.T[hard].reshape(-1, 3, 3)).reshape(-1, 9)
+    return out
+
+
+def _nearest_by_svd(M):
     U, _, Vt = np.linalg.svd(M)
     d = np.where(np.linalg.det(U @ Vt) < 0, -1.0, 1.0)
     U[..., :, 2] *= d[..., None]
     return U @ Vt
+
+
+def _nearest_by_quaternion(r):
+    """Nearest rotations to the matrices whose entries are the rows of ``r`` (9, n).
+
+    Returns their entries (9, n) and a mask of the samples left to the SVD: those whose top
+    eigenvalue of K is not well separated (relative gap below ~1e-3) or non-finite.
+    """
+    scale = np.abs(r).max(axis=0)                      # scale invariance: entries in [-1, 1]
+    scale[scale == 0] = 1.0
+    m11, m12, m13, m21, m22, m23, m31, m32, m33 = r / scale
+    # K, with q^T K q = tr(R(q)^T M) for unit q (its diagonal is 4 q_i^2 - 1 for a rotation)
+    k = [[m11 + m22 + m33, m32 - m23, m13 - m31, m21 - m12],
+         [None, m11 - m22 - m33, m12 + m21, m13 + m31],
+         [None, None, m22 - m11 - m33, m23 + m32],
+         [None, None, None, m33 - m11 - m22]]
+    for i in range(4):
+        for j in range(i):
+            k[i][j] = k[j][i]
+    # det(K - l I) = l^4 + c2 l^2 + c1 l + c0 (K is traceless)
+    frob2 = m11 * m11 + m12 * m12 + m13 * m13 + m21 * m21 + m22 * m22 + m23 * m23 \
+        + m31 * m31 + m32 * m32 + m33 * m33
+    c2 = -2.0 * frob2
+    c1 = -8.0 * (m11 * (m22 * m33 - m23 * m32) - m12 * (m21 * m33 - m23 * m31)
+                 + m13 * (m21 * m32 - m22 * m31))
+    c0 = _det4(k)
+    lam = np.sqrt(3.0 * frob2)                         # >= s1 + s2 + s3 >= the top eigenvalue
+    for _ in range(60):                                # from above: monotone, then quadratic
+        l2 = lam * lam
+        dp = (4.0 * l2 + 2.0 * c2) * lam + c1          # = prod(lam - lj)
+        step = ((l2 + c2) * l2 + c1 * lam + c0) / dp
+        lam -= step
+        if not np.abs(step).max() > 1e-15 * 3.0:       # entries scaled to |m| <= 1
+            break
+    a = [[k[i][j] - lam if i == j else k[i][j] for j in range(4)] for i in range(4)]
+    adj = _adjugate(a)                                 # = -prod(l1 - lj) q q^T
+    d0, d1, d2, d3 = (np.abs(adj[i][i]) for i in range(4))
+    use0, use1, use2 = d0 >= np.maximum(np.maximum(d1, d2), d3), d1 >= np.maximum(d2, d3), d2 >= d3
+    w, x, y, z = (np.where(use0, adj[0][i], np.where(use1, adj[1][i],
+                                                        np.where(use2, adj[2][i], adj[3][i])))
+                  for i in range(4))
+    n2 = w * w + x * x + y * y + z * z
+    # prod(l1 - lj) = p'(l1) bounds the smallest gap from below by prod / (4 l1)^2: the
+    # eigenvector is accurate to ~1e-16 l1 / gap; below a relative gap of ~1e-2, the SVD
+    hard = ~((np.abs(dp) > 0.1 * lam ** 3) & (np.abs(step) <= 1e-15 * 3.0))
+    inv = 1.0 / np.sqrt(n2)
+    w, x, y, z = w * inv, x * inv, y * inv, z * inv
+    return np.array(_quaternion_entries(w, x, y, z)), hard
+
+
+def _quaternion_entries(w, x, y, z):
+    """The nine row-major entries of the rotation of the unit quaternion (w, x, y, z)."""
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz, wx, wy, wz = x * y, x * z, y * z, w * x, w * y, w * z
+    return (1.0 - 2.0 * (yy + zz), 2.0 * (xy - wz), 2.0 * (xz + wy),
+            2.0 * (xy + wz), 1.0 - 2.0 * (xx + zz), 2.0 * (yz - wx),
+            2.0 * (xz - wy), 2.0 * (yz + wx), 1.0 - 2.0 * (xx + yy))
+
+
+def _minors(a):
+    """The 2x2 minors of the first two and of the last two rows of the 4x4 matrix ``a``
+    (nested lists of entries), in the order of the Laplace expansion."""
+    top = [a[0][i] * a[1][j] - a[1][i] * a[0][j] for i, j in _PAIRS]
+    bottom = [a[2][i] * a[3][j] - a[3][i] * a[2][j] for i, j in _PAIRS]
+    return top, bottom
+
+
+_PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
+
+
+def _det4(a):
+    """Determinant of the 4x4 matrix ``a`` (Laplace expansion by the first two rows)."""
+    (s0, s1, s2, s3, s4, s5), (c0, c1, c2, c3, c4, c5) = _minors(a)
+    return s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0
+
+
+def _adjugate(a):
+    """Adjugate of the symmetric 4x4 matrix ``a`` (nested lists of entries), from its 2x2
+    minors: the ten entries of its upper triangle, the lower one by symmetry."""
+    (s0, s1, s2, s3, s4, s5), (c0, c1, c2, c3, c4, c5) = _minors(a)
+    a00, a01, a02, a03 = a[0]
+    a11, a12, a13 = a[1][1:]
+    a22, a23 = a[2][2:]
+    a33 = a[3][3]
+    b00 = a11 * c5 - a12 * c4 + a13 * c3
+    b01 = -a01 * c5 + a02 * c4 - a03 * c3
+    b02 = a13 * s5 - a23 * s4 + a33 * s3
+    b03 = -a12 * s5 + a22 * s4 - a23 * s3
+    b11 = a00 * c5 - a02 * c2 + a03 * c1
+    b12 = -a03 * s5 + a23 * s2 - a33 * s1
+    b13 = a02 * s5 - a22 * s2 + a23 * s1
+    b22 = a03 * s4 - a13 * s2 + a33 * s0
+    b23 = -a02 * s4 + a12 * s2 - a23 * s0
+    b33 = a02 * s3 - a12 * s1 + a22 * s0
+    return [[b00, b01, b02, b03], [b01, b11, b12, b13], [b02, b12, b22, b23],
+            [b03, b13, b23, b33]]

@@ -216,3 +216,72 @@ def test_huge_finite_entries_are_reported_as_not_orthonormal(M):
         with pytest.raises(rl.NotARotationError, match=r"not orthonormal \(max \|R\^T R - I\| = inf\)"):
             rl.matrix_to_zyz(M)
         assert not np.reshape(rl.is_rotation(M), -1)[-1]   # the huge one
+
+
+# --- nearest_rotation without an SVD: the same answer as the SVD -----------------------------
+
+def svd_nearest(M):
+    """The special-orthogonal Procrustes answer U diag(1, 1, det(U V^T)) V^T."""
+    U, _, Vt = np.linalg.svd(M)
+    U[..., :, 2] *= np.sign(np.linalg.det(U @ Vt))[..., None]
+    return U @ Vt
+
+
+def well_conditioned(rng, n, signs=(1.0, 1.0, 1.0), noise=0.0):
+    """Matrices P diag(s) Q with rotations P, Q and singular values in [2.2, 3], [1.2, 2],
+    [0.3, 1] (times signs): apart, so that numpy's SVD is accurate too."""
+    P, Q = (ref_rot("z", rng.uniform(-3, 3, n)) @ ref_rot("y", rng.uniform(-3, 3, n))
+            @ ref_rot("z", rng.uniform(-3, 3, n)) for _ in range(2))
+    s = rng.uniform([2.2, 1.2, 0.3], [3.0, 2.0, 1.0], (n, 3)) * np.array(signs)
+    M = P * s[:, None, :] @ Q
+    return M + noise * rng.normal(size=M.shape)
+
+
+@pytest.mark.parametrize("signs, noise", [((1, 1, 1), 0.0), ((1, 1, -1), 0.0),
+                                          ((1, 1, 1), 1e-2), ((1, 1, -1), 1e-2)],
+                         ids=["det>0", "det<0", "noisy det>0", "noisy det<0"])
+def test_nearest_rotation_equals_the_svd_answer(signs, noise):
+    # numpy's SVD answer is itself off by up to ~5e-14 here (its U and V are less accurate
+    # than U V^T): the 40-digit SVD is the judge, numpy's is a sanity check
+    M = well_conditioned(np.random.default_rng(5), 20000, signs, noise)
+    Q = rl.nearest_rotation(M)
+    assert frobenius(Q, svd_nearest(M)).max() <= 1e-13
+    assert rl.is_rotation(Q, tol=1e-14).all()
+    exact = np.array([mp_svd_nearest(m) for m in M[:150]])
+    assert frobenius(Q[:150], exact).max() <= 5e-15           # numpy: up to 5e-14
+
+
+def mp_svd_nearest(M):
+    """The special-orthogonal Procrustes answer from a 40-digit SVD (mpmath)."""
+    import mpmath
+    with mpmath.workdps(40):
+        U, _, V = mpmath.svd_r(mpmath.matrix(M.tolist()))
+        d = mpmath.sign(mpmath.det(U * V))
+        return np.array((U * mpmath.diag([1, 1, d]) * V).tolist(), dtype=float)
+
+
+def test_nearest_rotation_of_noisy_rotations_equals_the_svd_answer():
+    rng = np.random.default_rng(6)
+    R = ref_rot("x", rng.uniform(-3, 3, 20000)) @ ref_rot("z", rng.uniform(-3, 3, 20000))
+    for noise in (1e-12, 1e-6, 1e-3):
+        M = R + noise * rng.normal(size=R.shape)
+        assert frobenius(rl.nearest_rotation(M), svd_nearest(M)).max() <= 1e-14
+
+
+@pytest.mark.parametrize("M", [np.zeros((3, 3)), np.ones((3, 3)), np.diag([1.0, 0.0, 0.0]),
+                               -np.eye(3), np.diag([2.0, 1.0, -1.0]),
+                               np.diag([1.0, 1.0, 1e-300]), 1e300 * R0, 1e-300 * R0,
+                               np.diag([1.0, 1.0, -1.0]) @ R0])
+def test_nearest_rotation_of_degenerate_and_extreme_matrices(M):
+    # a double top eigenvalue (not a unique answer) goes to the SVD; scale is irrelevant
+    Q = rl.nearest_rotation(M)
+    assert rl.is_rotation(Q, tol=1e-14)
+    assert np.sum(Q * M) >= np.sum(svd_nearest(M) * M) - 1e-14 * max(1.0, np.abs(M).max())
+
+
+def test_nearest_rotation_batch_mixes_easy_and_degenerate():
+    batch = np.stack([2 * R0, np.zeros((3, 3)), -np.eye(3), R0 + 1e-3])
+    Q = rl.nearest_rotation(batch)
+    np.testing.assert_allclose(Q[0], R0, atol=1e-15)
+    assert rl.is_rotation(Q, tol=1e-14).all()
+    assert frobenius(Q[3], svd_nearest(batch[3])) <= 1e-14
