@@ -139,11 +139,12 @@ def angles(*values, degrees=False):
             return SCALAR, None, [math.radians(v) for v in values]
         return SCALAR, None, values
     arrays = [real_array(v, "angles")[0] for v in values]
-    try:
-        arrays = np.broadcast_arrays(*arrays)
-    except ValueError:
-        shapes = ", ".join(str(a.shape) for a in arrays)
-        raise ValueError(f"angle shapes do not broadcast together: {shapes}") from None
+    if len({a.shape for a in arrays}) > 1:
+        try:
+            arrays = np.broadcast_arrays(*arrays)
+        except ValueError:
+            shapes = ", ".join(str(a.shape) for a in arrays)
+            raise ValueError(f"angle shapes do not broadcast together: {shapes}") from None
     for a in arrays:
         bad = ~np.isfinite(a)
         if bad.any():

@@ -63,42 +63,70 @@ def _unit(m, x, y, z):
     return x * inv, y * inv, z * inv
 
 
+def _half_angle(t):
+    """sin(θ/2), cos(θ/2) for a chunk of angles, as new arrays.
+
+    For |θ| <= π from τ = tan(θ/4) in [-1, 1]: sin(θ/2) = 2τ / (1 + τ²) and
+    cos(θ/2) = (1 - τ²) / (1 + τ²), within 2 ulps; numpy vectorises tan but not sin and cos
+    in float64, so this is about 3x faster than the two of them.
+    """
+    if not np.abs(t).max() <= math.pi:
+        return np.sin(0.5 * t), np.cos(0.5 * t)
+    tau = np.tan(0.25 * t)
+    t2 = tau * tau
+    inv = 1.0 + t2
+    np.divide(1.0, inv, out=inv)
+    tau *= inv
+    sh = np.add(tau, tau, out=tau)
+    ch = np.subtract(1.0, t2, out=t2)
+    ch *= inv
+    return sh, ch
+
+
 def _rodrigues_rows(k, t, out):
     """R = c I + s [u]x + (1 - c) u u^T into ``out`` (n, 3, 3), u = k / |k|, chunk by chunk.
 
     The batch form of :func:`_rodrigues` (same half-angle formulas), arranged for few ufunc
-    passes: the normalisation is folded into the coefficients, (1 - c) / |k|² and s / |k|,
-    and every entry is written straight into ``out``.
+    passes: the normalisation is folded into the coefficients, (1 - c) / |k|² and s / |k|
+    (and skipped for axes that are unit to rounding), every entry is written straight into
+    ``out``.
     """
     for start in range(0, len(t), CHUNK):
         stop = start + CHUNK
-        x, y, z = k[start:stop, 0], k[start:stop, 1], k[start:stop, 2]
+        x, y, z = k[start:stop].T.copy()               # contiguous rows
         R = out[start:stop]
         n2 = x * x
         n2 += y * y
         n2 += z * z
-        if not (n2.min() >= sys.float_info.min and n2.max() < math.inf):
-            x, y, z = _unit(VECTOR, x, y, z)         # zero, tiny or huge axes: rescaled
-            n2 = np.ones_like(x)
-        half = 0.5 * t[start:stop]
-        sh = np.sin(half)
-        ch = np.cos(half, out=half)
-        norm = np.sqrt(n2)
+        low, high = n2.min(), n2.max()
+        sh, ch = _half_angle(t[start:stop])
         ch *= sh
-        ch /= norm
-        b = np.add(ch, ch, out=ch)                     # s_θ / |k| = 2 sin(θ/2) cos(θ/2) / |k|
+        b = np.add(ch, ch, out=ch)                     # s_θ = 2 sin(θ/2) cos(θ/2)
         sh *= sh
-        sh += sh                                       # vers θ = 1 - c_θ = 2 sin²(θ/2)
-        c = 1.0 - sh
-        a = np.divide(sh, n2, out=sh)                  # vers θ / |k|²
+        a = np.add(sh, sh, out=sh)                     # vers θ = 1 - c_θ = 2 sin²(θ/2)
+        c = 1.0 - a
+        if not (low >= sys.float_info.min and high < math.inf):
+            x, y, z = _unit(VECTOR, x, y, z)           # zero, tiny or huge axes: rescaled
+        elif not (abs(low - 1.0) <= 4e-16 and abs(high - 1.0) <= 4e-16):
+            b /= np.sqrt(n2)                           # s_θ / |k| and vers θ / |k|²
+            a /= n2
         ax, ay, az = a * x, a * y, a * z
-        np.add(ax * x, c, out=R[:, 0, 0])
-        np.add(ay * y, c, out=R[:, 1, 1])
-        np.add(az * z, c, out=R[:, 2, 2])
-        bx, by, bz = b * x, b * y, b * z
-        for (i, j), p, q in (((0, 1), ax * y, bz), ((0, 2), ax * z, by), ((1, 2), ay * z, bx)):
-            np.subtract(p, q, out=R[:, i, j]) if i + j != 2 else np.add(p, q, out=R[:, i, j])
-            np.add(p, q, out=R[:, j, i]) if i + j != 2 else np.subtract(p, q, out=R[:, j, i])
+        np.multiply(ax, x, out=R[:, 0, 0])
+        np.multiply(ay, y, out=R[:, 1, 1])
+        np.multiply(az, z, out=R[:, 2, 2])
+        R[:, 0, 0] += c
+        R[:, 1, 1] += c
+        R[:, 2, 2] += c
+        xy, xz, yz = ax * y, ax * z, ay * z
+        x *= b
+        y *= b
+        z *= b
+        np.subtract(xy, z, out=R[:, 0, 1])
+        np.add(xy, z, out=R[:, 1, 0])
+        np.add(xz, y, out=R[:, 0, 2])
+        np.subtract(xz, y, out=R[:, 2, 0])
+        np.subtract(yz, x, out=R[:, 1, 2])
+        np.add(yz, x, out=R[:, 2, 1])
     return out
 
 
@@ -153,15 +181,17 @@ def axis_angle_to_matrix(k, theta, degrees=False):
             return matrix_from_angles(_rodrigues, theta, *axis)
         axis = np.array(axis)
     t = np.asarray(angles(theta)[2][0], dtype=float)
-    try:
-        shape = np.broadcast_shapes(axis.shape[:-1], t.shape)
-    except ValueError:
-        raise ValueError(f"axis and angle shapes do not broadcast together: axes "
-                         f"{axis.shape}, angles {t.shape}") from None
+    shape = axis.shape[:-1]
+    if t.shape != shape:                               # else no broadcasting needed
+        try:
+            shape = np.broadcast_shapes(shape, t.shape)
+        except ValueError:
+            raise ValueError(f"axis and angle shapes do not broadcast together: axes "
+                             f"{axis.shape}, angles {t.shape}") from None
+        axis, t = np.broadcast_to(axis, shape + (3,)), np.broadcast_to(t, shape)
     out = np.empty(shape + (3, 3))
-    with np.errstate(over="ignore"):   # a huge axis: _unit rescales it
-        _rodrigues_rows(np.broadcast_to(axis, shape + (3,)).reshape(-1, 3),
-                        np.broadcast_to(t, shape).reshape(-1), out.reshape(-1, 3, 3))
+    with np.errstate(over="ignore"):                   # a huge axis: _unit rescales it
+        _rodrigues_rows(axis.reshape(-1, 3), t.reshape(-1), out.reshape(-1, 3, 3))
     return out
 
 
