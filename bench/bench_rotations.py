@@ -1,16 +1,21 @@
 """Benchmark: rotlib against scipy.spatial.transform.Rotation and transforms3d, in one run.
 
-For each operation (matrix -> ZYZ, matrix -> RPY, matrix -> axis-angle and the three forward
-maps) it measures, side by side:
+For each operation (matrix -> ZYZ, matrix -> RPY, matrix -> axis-angle, the three forward
+maps, and nearest_rotation against scipy's orthonormalising ``from_matrix``) it measures,
+side by side:
 
 - throughput on N = 1,000,000 rotations (best of three; transforms3d has no batch API, so its
-  per-rotation Python loop is timed on a subset and reported as a rate);
-- single-call latency (median over timeit repeats);
-- peak memory of one batch call (tracemalloc, which sees numpy's allocations);
+  per-rotation Python loop is timed on a subset and reported as a rate), and the ratio to
+  scipy at N = 1e3, 1e4, 1e5, 1e6;
+- single-call latency (median over timeit repeats), and is_rotation on one matrix;
+- peak memory of one batch call (tracemalloc, which sees numpy's allocations), and what it
+  allocates beyond its output;
 - round-trip accuracy, max Frobenius |forward(inverse(R)) - R|, on random and near-singular
-  sets (the seeded sets of tests/strategies.py);
+  sets (the seeded sets of tests/strategies.py), and nearest_rotation against the SVD;
+- matrix -> ZYZ on 2,000,000 matrices alone and beside a busy Python thread
+  (``while True: pass``), rotlib and scipy;
 
-and prints the ratios rotlib / scipy next to the targets of issue 2. Run it as
+and prints the ratios rotlib / scipy next to the targets of issues 2 and 12. Run it as
 
     python3 bench/bench_rotations.py            # N = 1,000,000, about a minute or two
     python3 bench/bench_rotations.py --n 100000 # quicker
@@ -36,7 +41,8 @@ import numpy as np
 import rotlib as rl
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
-from strategies import frobenius, ref_quaternion, sample_sets  # noqa: E402
+from strategies import (frobenius, ref_quaternion, sample_sets, svd_nearest,  # noqa: E402
+                        well_conditioned)
 
 try:
     from scipy.spatial.transform import Rotation
@@ -81,8 +87,12 @@ def _t3d_loop(fn):
     return lambda *batch: [fn(*item) for item in zip(*batch)]
 
 
+def _scipy_nearest(M):
+    return Rotation.from_matrix(M).as_matrix()        # orthonormalises a non-rotation
+
+
 def operations():
-    """The six operations of issue 2."""
+    """The six operations of issue 2 and nearest_rotation (issue 12)."""
     sp = Rotation is not None
     t3 = transforms3d is not None
     return [
@@ -107,11 +117,14 @@ def operations():
            _scipy_from_euler("ZYX") if sp else None,
            (lambda a, b, c: t3d_euler.euler2mat(a, b, c, "rzyx")) if t3 else None,
            rl.rpy_to_matrix, _scipy_from_euler("ZYX") if sp else None),
-        Op("axis-angle -> matrix", 1, "axis-angle", rl.axis_angle_to_matrix,
+        Op("axis-angle -> matrix", 1.5, "axis-angle", rl.axis_angle_to_matrix,
            (lambda k, t: Rotation.from_rotvec(k * t[:, None]).as_matrix()) if sp else None,
            t3d_axangles.axangle2mat if t3 else None,
            rl.axis_angle_to_matrix,
            (lambda k, t: Rotation.from_rotvec(k * t).as_matrix()) if sp else None),
+        Op("nearest_rotation", 1, "noisy", rl.nearest_rotation,
+           _scipy_nearest if sp else None, None, rl.nearest_rotation,
+           _scipy_nearest if sp else None),
     ]
 
 
@@ -127,8 +140,10 @@ def batch_inputs(n, seed=1):
     k = rng.normal(size=(n, 3))
     k /= np.linalg.norm(k, axis=1, keepdims=True)
     theta = rng.uniform(0, np.pi, n)
+    noisy = R + rng.normal(scale=1e-3, size=R.shape)      # e.g. a rotation integrated over time
     return {
         "inverse": {"rotlib": (R,), "scipy": (R,)},
+        "noisy": {"rotlib": (noisy,), "scipy": (noisy,)},
         "zyz": {"rotlib": tuple(angles), "scipy": (angles.T.copy(),)},
         "rpy": {"rotlib": tuple(angles), "scipy": (angles.T.copy(),)},
         "axis-angle": {"rotlib": (k, theta), "scipy": (k, theta)},
@@ -139,9 +154,11 @@ def single_inputs(batch):
     """The first rotation of each batch input: Python floats for angles, as a user has them."""
     R, (a, b, c), (k, t) = (batch["inverse"]["rotlib"][0][0], batch["zyz"]["rotlib"],
                             batch["axis-angle"]["rotlib"])
+    M = batch["noisy"]["rotlib"][0][0]
     angles = (float(a[0]), float(b[0]), float(c[0]))
     return {
         "inverse": {"rotlib": (R,), "scipy": (R,)},
+        "noisy": {"rotlib": (M,), "scipy": (M,)},
         "zyz": {"rotlib": angles, "scipy": (np.array(angles),)},
         "rpy": {"rotlib": angles, "scipy": (np.array(angles),)},
         "axis-angle": {"rotlib": (k[0], float(t[0])), "scipy": (k[0], float(t[0]))},
@@ -157,10 +174,46 @@ def subset(args, m):
 # ---------------------------------------------------------------------------------------------
 
 def throughput(fn, args, repeat=3):
-    """Rotations per second of fn(*args): best of `repeat` runs."""
+    """Rotations per second of fn(*args): best of `repeat` runs (of several calls each for
+    small batches, so that a run takes at least ~0.02 s)."""
     n = len(args[0])
-    best = min(timeit.repeat(lambda: fn(*args), number=1, repeat=repeat))
+    number = max(1, 20_000 // n)
+    best = min(timeit.repeat(lambda: fn(*args), number=number, repeat=repeat)) / number
     return n / best
+
+
+def ratios_by_size(op, ins, sizes):
+    """rotlib throughput / scipy throughput at each batch size (the first rows of `ins`)."""
+    return [throughput(op.rotlib, subset(ins["rotlib"], m), 5)
+            / throughput(op.scipy, subset(ins["scipy"], m), 5) for m in sizes]
+
+
+def busy_thread_case(n=2_000_000):
+    """Seconds of matrix -> ZYZ on n matrices, alone and beside a busy Python thread.
+
+    A widget callback, a progress thread or a grader's watchdog can be that thread: every
+    GIL hand-over then waits for the busy thread's switch interval (5 ms).
+    """
+    import threading
+    R = ref_quaternion(np.random.default_rng(3).normal(size=(n, 4)))
+    fns = {"rotlib": lambda: rl.matrix_to_zyz(R)}
+    if Rotation is not None:
+        fns["scipy"] = lambda: Rotation.from_matrix(R).as_euler("ZYZ")
+    alone = {lib: min(timeit.repeat(f, number=1, repeat=3)) for lib, f in fns.items()}
+    stop = threading.Event()
+
+    def spin():                                        # pure Python: it holds the GIL
+        while not stop.is_set():
+            pass
+
+    spinner = threading.Thread(target=spin, daemon=True)
+    spinner.start()
+    try:
+        busy = {lib: min(timeit.repeat(f, number=1, repeat=2)) for lib, f in fns.items()}
+    finally:
+        stop.set()
+        spinner.join()
+    return alone, busy
 
 
 def latency(fn, args, repeat=7):
@@ -172,15 +225,28 @@ def latency(fn, args, repeat=7):
 
 
 def peak_memory(fn, args):
-    """Peak bytes allocated during one fn(*args) call (tracemalloc; numpy reports to it)."""
+    """Peak bytes allocated during one fn(*args) call (tracemalloc; numpy reports to it),
+    and the bytes of its result."""
     tracemalloc.start()
     tracemalloc.reset_peak()
     base = tracemalloc.get_traced_memory()[0]
     out = fn(*args)
     peak = tracemalloc.get_traced_memory()[1] - base
     tracemalloc.stop()
+    size = sum(np.asarray(o).nbytes for o in (out if isinstance(out, tuple) else (out,)))
     del out
-    return peak
+    return peak, size
+
+
+def nearest_accuracy(n):
+    """Max Frobenius |nearest_rotation(M) - SVD answer| on noisy rotations and on
+    well-conditioned matrices with det < 0."""
+    rng = np.random.default_rng(4)
+    R = ref_quaternion(rng.normal(size=(n, 4)))
+    noisy = R + rng.normal(scale=1e-3, size=R.shape)
+    flipped = well_conditioned(rng, n, (1.0, 1.0, -1.0))
+    return {name: frobenius(rl.nearest_rotation(M), svd_nearest(M)).max()
+            for name, M in (("noisy rotations", noisy), ("det < 0", flipped))}
 
 
 def round_trip_errors(R, n_t3d):
@@ -267,21 +333,30 @@ def environment():
             "elementwise kernels, no BLAS call on the timed paths).")
 
 
-def run(n, n_t3d, n_acc):
+SIZES = (1_000, 10_000, 100_000, 1_000_000)
+
+
+def run(n, n_t3d, n_acc, n_busy):
     ops = operations()
-    batch = batch_inputs(n)
+    batch = batch_inputs(max(n, max(SIZES)))
     single = single_inputs(batch)
-    speed_rows, latency_rows, memory_rows = [], [], []
+    speed_rows, size_rows, latency_rows, memory_rows = [], [], [], []
     for op in ops:
         ins, one = batch[op.kind], single[op.kind]
-        rl_rate = throughput(op.rotlib, ins["rotlib"])
-        sp_rate = throughput(op.scipy, ins["scipy"]) if op.scipy else None
+        ins_n = {lib: subset(args, n) for lib, args in ins.items()}
+        rl_rate = throughput(op.rotlib, ins_n["rotlib"])
+        sp_rate = throughput(op.scipy, ins_n["scipy"]) if op.scipy else None
         t3_rate = (throughput(_t3d_loop(op.t3d), subset(ins["rotlib"], n_t3d), 1)
                    if op.t3d else None)
         ratio = rl_rate / sp_rate if sp_rate else None
         speed_rows.append([op.name, fmt_rate(rl_rate), fmt_rate(sp_rate), fmt_rate(t3_rate),
                            f"{ratio:.2f}x" if ratio else "-", f">= {op.speed_target}x",
                            verdict(ratio >= op.speed_target) if ratio else "-"])
+        if op.scipy:
+            by_size = ratios_by_size(op, ins, SIZES)
+            size_rows.append([op.name] + [f"{r:.2f}x" for r in by_size]
+                             + [f">= {op.speed_target}x",
+                                verdict(min(by_size) >= op.speed_target)])
         rl_lat = latency(op.rotlib_one, one["rotlib"])
         sp_lat = latency(op.scipy_one, one["scipy"]) if op.scipy_one else None
         t3_lat = latency(op.t3d, one["rotlib"]) if op.t3d else None
@@ -289,12 +364,18 @@ def run(n, n_t3d, n_acc):
         latency_rows.append([op.name, fmt_us(rl_lat), fmt_us(sp_lat), fmt_us(t3_lat),
                              f"{lat_ratio:.3f}" if lat_ratio else "-", "<= 0.25",
                              verdict(lat_ratio <= 0.25) if lat_ratio else "-"])
-        rl_mem = peak_memory(op.rotlib, ins["rotlib"])
-        sp_mem = peak_memory(op.scipy, ins["scipy"]) if op.scipy else None
+        (rl_mem, rl_out), (sp_mem, _) = (peak_memory(op.rotlib, ins_n["rotlib"]),
+                                         peak_memory(op.scipy, ins_n["scipy"]) if op.scipy
+                                         else (None, None))
         memory_rows.append([op.name, f"{rl_mem / 1e6:.0f}",
-                            f"{sp_mem / 1e6:.0f}" if sp_mem else "-",
-                            f"{rl_mem / n:.0f}", f"{sp_mem / n:.0f}" if sp_mem else "-"])
+                            f"{sp_mem / 1e6:.0f}" if sp_mem is not None else "-",
+                            f"{rl_mem / n:.0f}", f"{max(rl_mem - rl_out, 0) / n:.0f}",
+                            f"{sp_mem / n:.0f}" if sp_mem is not None else "-"])
         print(f"  measured {op.name}", file=sys.stderr, flush=True)
+    R1 = batch["inverse"]["rotlib"][0][0]
+    is_rot_lat = latency(rl.is_rotation, (R1,))
+    latency_rows.append(["is_rotation (one matrix)", fmt_us(is_rot_lat), "-", "-", "-",
+                         "<= 5 us", verdict(is_rot_lat <= 5e-6)])
 
     acc = accuracy(n_acc, n_t3d // 10)
     acc_rows = []
@@ -303,6 +384,13 @@ def run(n, n_t3d, n_acc):
         acc_rows.append([op, fmt_err(libs.get("rotlib")), libs["rotlib"][2],
                          fmt_err(libs.get("scipy")), fmt_err(libs.get("t3d")),
                          "<= 1e-14", verdict(worst <= 1e-14)])
+    near = nearest_accuracy(n_acc)
+    print("  measured accuracy", file=sys.stderr, flush=True)
+    alone, busy = busy_thread_case(n_busy)
+    busy_rows = [[lib, f"{alone[lib]:.3f}", f"{busy[lib]:.3f}",
+                  f"{busy[lib] / alone[lib]:.1f}x"] + (["<= 2x", verdict(busy[lib] <= 2 * alone[lib])]
+                                                      if lib == "rotlib" else ["", ""])
+                 for lib in alone]
 
     out = [
         f"N = {n:,} rotations (transforms3d: a Python loop over {n_t3d:,}). {environment()}",
@@ -310,6 +398,9 @@ def run(n, n_t3d, n_acc):
         "Throughput, million rotations per second (best of 3):",
         table(["operation", "rotlib", "scipy", "transforms3d", "rotlib/scipy", "target",
                ""], speed_rows),
+        "",
+        "Throughput ratio rotlib/scipy by batch size (best of 5 each):",
+        table(["operation"] + [f"N = {m:.0e}" for m in SIZES] + ["target", ""], size_rows),
         "",
         "Single-call latency, microseconds (median):",
         table(["operation", "rotlib", "scipy", "transforms3d", "rotlib/scipy", "target",
@@ -320,11 +411,21 @@ def run(n, n_t3d, n_acc):
         table(["operation", "rotlib", "rotlib's worst set", "scipy", "transforms3d", "target",
                ""], acc_rows),
         "",
+        f"nearest_rotation against numpy's SVD answer, max Frobenius difference ({n_acc:,} "
+        "each; numpy's SVD is itself off by up to ~5e-14 on the det < 0 set, see "
+        "tests/test_so3.py):",
+        table(["input", "max |rotlib - SVD|"], [[k, f"{v:.1e}"] for k, v in near.items()]),
+        "",
+        f"matrix -> ZYZ on {n_busy:,} matrices, alone and beside one busy Python thread "
+        "(`while True: pass`), seconds (best of 3 / of 2):",
+        table(["library", "alone", "busy thread", "slowdown", "target", ""], busy_rows),
+        "",
         "Peak memory of one batch call of N (tracemalloc; it sees what numpy and Python "
         "allocate, not buffers that scipy's compiled kernels allocate themselves, so scipy's "
         "figures are lower bounds):",
         table(["operation", "rotlib MB", "scipy MB (at least)", "rotlib B/rotation",
-               "scipy B/rotation (at least)"], memory_rows),
+               "rotlib B/rotation beyond its output", "scipy B/rotation (at least)"],
+              memory_rows),
     ]
     return "\n".join(out)
 
@@ -336,11 +437,13 @@ def main(argv=None):
                         help="rotations for transforms3d's per-rotation loop")
     parser.add_argument("--n-accuracy", type=int, default=20_000,
                         help="rotations per accuracy set")
+    parser.add_argument("--n-busy", type=int, default=2_000_000,
+                        help="matrices of the busy-thread case")
     args = parser.parse_args(argv)
     if Rotation is None:
         print("scipy is not installed: only rotlib's columns are filled", file=sys.stderr)
     start = time.perf_counter()
-    print(run(args.n, args.n_t3d, args.n_accuracy))
+    print(run(args.n, args.n_t3d, args.n_accuracy, args.n_busy))
     print(f"\n(benchmark took {time.perf_counter() - start:.0f} s)")
 
 

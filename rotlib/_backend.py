@@ -155,9 +155,19 @@ def angles(*values, degrees=False):
     return VECTOR, arrays[0].shape, arrays
 
 
-#: Batches are processed in chunks of this many samples so that every temporary stays in
-#: cache (about 3x faster than whole-batch passes for 10^6 rotations).
+#: Batches are processed in chunks of at least this many samples so that every temporary
+#: stays in cache (about 3x faster than whole-batch passes for 10^6 rotations) ...
 CHUNK = 8192
+#: ... and in at most this many chunks: each numpy call releases the GIL, and beside a busy
+#: Python thread taking it back costs up to the switch interval (5 ms) per call, so a big
+#: batch is cut in fewer, bigger chunks.
+MAX_CHUNKS = 32
+
+
+def chunks(n):
+    """Slices covering ``range(n)`` in chunks (at least one slice, maybe empty)."""
+    size = max(CHUNK, -(-n // MAX_CHUNKS))
+    return [slice(start, start + size) for start in range(0, max(n, 1), size)]
 
 
 def matrix_from_angles(entries, *values, degrees=False):
@@ -174,9 +184,9 @@ def matrix_from_angles(entries, *values, degrees=False):
     out = np.empty((n, 9))
     # the only overflow possible here is squaring a huge axis, which the kernel rescales
     with np.errstate(over="ignore"):
-        for start in range(0, n, CHUNK):
-            chunk = out[start:start + CHUNK]
-            for i, e in enumerate(entries(m, *(v[start:start + CHUNK] for v in flat))):
+        for part in chunks(n):
+            chunk = out[part]
+            for i, e in enumerate(entries(m, *(v[part] for v in flat))):
                 chunk[:, i] = e
     return out.reshape(shape + (3, 3))
 

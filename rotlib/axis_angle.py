@@ -14,7 +14,7 @@ import sys
 
 import numpy as np
 
-from ._backend import (CHUNK, SCALAR_TYPES, VECTOR, angles, finite_scalars, is_scalar,
+from ._backend import (SCALAR_TYPES, VECTOR, angles, chunks, finite_scalars, is_scalar,
                        matrix_from_angles, real_array)
 from .so3 import DEFAULT_TOL, apply_to_rotations
 
@@ -91,15 +91,14 @@ def _rodrigues_rows(k, t, out):
     (and skipped for axes that are unit to rounding), every entry is written straight into
     ``out``.
     """
-    for start in range(0, len(t), CHUNK):
-        stop = start + CHUNK
-        x, y, z = k[start:stop].T.copy()               # contiguous rows
-        R = out[start:stop]
+    for part in chunks(len(t)):
+        x, y, z = k[part].T.copy()                     # contiguous rows
+        R = out[part]
         n2 = x * x
         n2 += y * y
         n2 += z * z
         low, high = n2.min(), n2.max()
-        sh, ch = _half_angle(t[start:stop])
+        sh, ch = _half_angle(t[part])
         ch *= sh
         b = np.add(ch, ch, out=ch)                     # s_θ = 2 sin(θ/2) cos(θ/2)
         sh *= sh

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from ._backend import CHUNK, SCALAR, VECTOR, InputTypeError, precision_hint, real_array
+from ._backend import SCALAR, VECTOR, InputTypeError, chunks, precision_hint, real_array
 
 #: Default tolerance on ``max |R^T R - I|``: loose enough for matrices a notebook computes
 #: (products carry ~1e-16 noise per entry), tight enough to reject rounded hand-typed ones.
@@ -101,26 +101,26 @@ def apply_to_rotations(R, kernel, tol=DEFAULT_TOL):
     S = R.shape[:-2]
     n = int(np.prod(S))
     out = None
-    for start, r in _entry_chunks(R):
+    for part, r in _entry_chunks(R):
         if r.shape[1]:
             with np.errstate(over="ignore", invalid="ignore"):   # huge entries: err = inf
                 err, det = _orthonormality(r, VECTOR)
             if not (err.max() <= tol and det.min() > 0):
-                _raise_for_batch(r, err, det, tol, start, S, dtype)
+                _raise_for_batch(r, err, det, tol, part.start, S, dtype)
         values = kernel(r, VECTOR)
         if out is None:
             out = np.empty((n, len(values)))
         for i, v in enumerate(values):
-            out[start:start + CHUNK, i] = v
+            out[part, i] = v
     return out.reshape(S + (out.shape[1],)), S
 
 
 def _entry_chunks(R):
-    """(start, r) per chunk of a stack S+(3, 3): r is the chunk's nine entries as contiguous
+    """(slice, r) per chunk of a stack S+(3, 3): r is the chunk's nine entries as contiguous
     rows (9, n), so that every pass over them stays in cache. At least one (maybe empty) chunk."""
     flat = R.reshape(-1, 9)
-    for start in range(0, max(len(flat), 1), CHUNK):
-        yield start, flat[start:start + CHUNK].T.copy()
+    for part in chunks(len(flat)):
+        yield part, flat[part].T.copy()
 
 
 def _raise_for_batch(r, err, det, tol, start, S, dtype):
@@ -193,9 +193,9 @@ def is_rotation(R, tol=DEFAULT_TOL):
     ok = np.empty(R.shape[:-2], dtype=bool)
     flat_ok = ok.reshape(-1)
     with np.errstate(invalid="ignore", over="ignore"):
-        for start, r in _entry_chunks(R):
+        for part, r in _entry_chunks(R):
             err, det = _orthonormality(r, VECTOR)
-            flat_ok[start:start + CHUNK] = (err <= tol) & (det > 0)   # NaN compares False
+            flat_ok[part] = (err <= tol) & (det > 0)   # NaN compares False
     if masked is not None:
         ok &= ~masked.any(axis=(-2, -1))
     return bool(ok) if ok.ndim == 0 else ok
@@ -228,7 +228,7 @@ def nearest_rotation(M):
     eigenvalue by Newton's method on the characteristic polynomial, from an upper bound,
     the vector from the adjugate of ``K - lambda I``. Matrices whose top eigenvalue is
     (nearly) double, where the answer is ill-conditioned or not unique (e.g. M = 0), go to
-    the SVD.
+    the SVD, and so does a single matrix (one LAPACK call is quicker there).
 
     Parameters
     ----------
@@ -259,12 +259,14 @@ def nearest_rotation(M):
         raise ValueError(f"expected shape (3, 3) or (..., 3, 3), got {M.shape}")
     if not np.isfinite(M).all():
         raise ValueError("matrix contains non-finite values")
+    if M.shape == (3, 3):                              # one matrix: LAPACK beats ~300 ufuncs
+        return _nearest_by_svd(M)
     out = np.empty(M.shape)
     flat = out.reshape(-1, 9)
     with np.errstate(all="ignore"):                    # ill-conditioned samples: see below
-        for start, r in _entry_chunks(M):
+        for part, r in _entry_chunks(M):
             R, hard = _nearest_by_quaternion(r)
-            block = flat[start:start + CHUNK]
+            block = flat[part]
             block[...] = R.T
             if hard.any():
                 block[hard] = _nearest_by_svd(r.T[hard].reshape(-1, 3, 3)).reshape(-1, 9)

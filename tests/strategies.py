@@ -91,6 +91,23 @@ def ref_quaternion(q):
     return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
 
 
+def svd_nearest(M):
+    """The special-orthogonal Procrustes answer U diag(1, 1, det(U V^T)) V^T."""
+    U, _, Vt = np.linalg.svd(M)
+    U[..., :, 2] *= np.sign(np.linalg.det(U @ Vt))[..., None]
+    return U @ Vt
+
+
+def well_conditioned(rng, n, signs=(1.0, 1.0, 1.0), noise=0.0):
+    """Matrices P diag(s) Q with rotations P, Q and singular values in [2.2, 3], [1.2, 2],
+    [0.3, 1] (times signs): well apart, a well-conditioned nearest rotation."""
+    P, Q = (ref_rot("z", rng.uniform(-3, 3, n)) @ ref_rot("y", rng.uniform(-3, 3, n))
+            @ ref_rot("z", rng.uniform(-3, 3, n)) for _ in range(2))
+    s = rng.uniform([2.2, 1.2, 0.3], [3.0, 2.0, 1.0], (n, 3)) * np.array(signs)
+    M = P * s[:, None, :] @ Q
+    return M + noise * rng.normal(size=M.shape)
+
+
 def frobenius(A, B):
     """Frobenius norm of A - B over the last two axes."""
     return np.linalg.norm(np.asarray(A) - np.asarray(B), axis=(-2, -1))

@@ -12,7 +12,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import rotlib as rl
-from strategies import any_rotation, cube_rotations, frobenius, ref_rot, rotation_batches
+from strategies import (any_rotation, cube_rotations, frobenius, ref_rot, rotation_batches,
+                        svd_nearest, well_conditioned)
 
 pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
 
@@ -219,23 +220,6 @@ def test_huge_finite_entries_are_reported_as_not_orthonormal(M):
 
 
 # --- nearest_rotation without an SVD: the same answer as the SVD -----------------------------
-
-def svd_nearest(M):
-    """The special-orthogonal Procrustes answer U diag(1, 1, det(U V^T)) V^T."""
-    U, _, Vt = np.linalg.svd(M)
-    U[..., :, 2] *= np.sign(np.linalg.det(U @ Vt))[..., None]
-    return U @ Vt
-
-
-def well_conditioned(rng, n, signs=(1.0, 1.0, 1.0), noise=0.0):
-    """Matrices P diag(s) Q with rotations P, Q and singular values in [2.2, 3], [1.2, 2],
-    [0.3, 1] (times signs): apart, so that numpy's SVD is accurate too."""
-    P, Q = (ref_rot("z", rng.uniform(-3, 3, n)) @ ref_rot("y", rng.uniform(-3, 3, n))
-            @ ref_rot("z", rng.uniform(-3, 3, n)) for _ in range(2))
-    s = rng.uniform([2.2, 1.2, 0.3], [3.0, 2.0, 1.0], (n, 3)) * np.array(signs)
-    M = P * s[:, None, :] @ Q
-    return M + noise * rng.normal(size=M.shape)
-
 
 @pytest.mark.parametrize("signs, noise", [((1, 1, 1), 0.0), ((1, 1, -1), 0.0),
                                           ((1, 1, 1), 1e-2), ((1, 1, -1), 1e-2)],
