@@ -170,15 +170,17 @@ def chunks(n):
     return [slice(start, start + size) for start in range(0, max(n, 1), size)]
 
 
-def matrix_from_angles(entries, *values, degrees=False):
-    """Evaluate ``entries(m, *angles)`` (nine row-major entries) into matrices S+(3, 3).
+def matrix_from_angles(entries, *values, degrees=False, given=()):
+    """Evaluate ``entries(m, *angles, *given)`` (nine row-major entries) into matrices
+    S+(3, 3).
 
     The one path of every forward map: validates the angles (see :func:`angles`), then
     evaluates with ``math`` for scalars, or with numpy chunk by chunk for a batch.
+    ``given`` are further scalar arguments, validated by the caller (an axis).
     """
     m, shape, vals = angles(*values, degrees=degrees)
     if shape is None:
-        return np.array(entries(m, *vals), dtype=float).reshape(3, 3)
+        return np.array(entries(m, *vals, *given), dtype=float).reshape(3, 3)
     flat = [v if v.ndim == 1 else v.ravel() for v in vals]   # 1-d views are sliced, not copied
     n = flat[0].size
     out = np.empty((n, 9))
@@ -186,7 +188,7 @@ def matrix_from_angles(entries, *values, degrees=False):
     with np.errstate(over="ignore"):
         for part in chunks(n):
             chunk = out[part]
-            for i, e in enumerate(entries(m, *(v[part] for v in flat))):
+            for i, e in enumerate(entries(m, *(v[part] for v in flat), *given)):
                 chunk[:, i] = e
     return out.reshape(shape + (3, 3))
 

@@ -177,7 +177,7 @@ def axis_angle_to_matrix(k, theta, degrees=False):
     axis = _axis_components(k)
     if type(axis) is tuple:
         if is_scalar(theta):
-            return matrix_from_angles(_rodrigues, theta, *axis)
+            return matrix_from_angles(_rodrigues, theta, given=axis)
         axis = np.array(axis)
     t = np.asarray(angles(theta)[2][0], dtype=float)
     shape = axis.shape[:-1]
