@@ -14,7 +14,7 @@ Conventions, written down once:
 - dtypes: integers and floats of any width (and object arrays of real numbers) are computed
   in float64 and come back float64. A float16/float32 rotation is rounded beyond the default
   ``tol=1e-9``; the error says so and suggests a tol (``pass tol=1e-6`` for float32).
-- Refused with ``rotlib._backend.InputTypeError`` (a ``TypeError`` and a ``ValueError``):
+- Refused with :class:`InputTypeError` (a ``TypeError`` and a ``ValueError``):
   complex (even with zero imaginary part), bool, text, dates, ``None``, masked arrays.
   Integers beyond float64 and non-finite values: ``ValueError``. :func:`is_rotation` never
   raises: False for all of these (per sample with a masked entry for a masked array).
@@ -22,6 +22,7 @@ Conventions, written down once:
 The core imports only numpy; ``rotlib.symbolic`` (sympy) and ``rotlib.plot`` (matplotlib) are
 imported by their full names.
 """
+from ._backend import InputTypeError
 from .so3 import NotARotationError, is_rotation, nearest_rotation
 from .basic import rotx, roty, rotz
 from .composition import compose
@@ -34,7 +35,7 @@ from .singularity import (SINGULAR_TOL, near_gimbal_lock, rpy_singular_margin,
 __version__ = "0.1.0"
 
 __all__ = [
-    "NotARotationError", "is_rotation", "nearest_rotation",
+    "NotARotationError", "InputTypeError", "is_rotation", "nearest_rotation",
     "rotx", "roty", "rotz", "compose",
     "zyz_to_matrix", "matrix_to_zyz", "rpy_to_matrix", "matrix_to_rpy",
     "axis_angle_to_matrix", "matrix_to_axis_angle",

@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 
 import rotlib as rl
-from rotlib._backend import InputTypeError
 from strategies import frobenius, ref_axis_angle, ref_rot, ref_zyz
 
 pytestmark = pytest.mark.filterwarnings("error")        # a ComplexWarning is a failure here
@@ -33,7 +32,11 @@ FORWARDS = {                      # name -> (function of one angle-like value)
 
 
 def test_input_type_error_is_both_type_and_value_error():
-    assert issubclass(InputTypeError, TypeError) and issubclass(InputTypeError, ValueError)
+    assert issubclass(rl.InputTypeError, TypeError) and issubclass(rl.InputTypeError, ValueError)
+    with pytest.raises(rl.InputTypeError):
+        rl.rotx(True)
+    with pytest.raises(rl.InputTypeError):
+        rl.matrix_to_zyz(R0 + 0j)
 
 
 # --- complex ----------------------------------------------------------------------------------
