@@ -22,9 +22,11 @@ MARKER = "@@ROTLIB-TEST-7f3a@@"
 
 
 def run_cells(sources, tag="cell"):
-    """Execute student cells in order in a fresh namespace, sources kept for ``inspect``."""
-    ns = {"__name__": "__main__"}
+    """Execute student cells in order in a fresh namespace, sources kept for ``inspect`` and
+    in ``In`` (IPython's input history, which the self-check scopes forbidden names in)."""
+    ns = {"__name__": "__main__", "In": [""]}
     for i, src in enumerate(sources):
+        ns["In"].append(src)
         name = f"<{tag}-{i}>"
         linecache.cache[name] = (len(src), None, src.splitlines(True), name)
         with contextlib.redirect_stdout(io.StringIO()), np.errstate(all="ignore"):
@@ -55,14 +57,19 @@ def probe(ns, part):
         exec(plan.emit_code(part.hidden_source, MARKER), ns)
     lines = [ln for ln in out.getvalue().splitlines() if ln.startswith(MARKER)]
     assert len(lines) == 1, out.getvalue()
-    return plan.judge(lines[0][len(MARKER):], part.hidden_source), lines[0]
+    cells = list(enumerate(ns.get("In", [""])[1:], start=1))   # what ran before the check
+    return plan.judge(lines[0][len(MARKER):], part.hidden_source, cells), lines[0]
 
 
 def self_check(ns, part):
     """What the CHECK cell prints in the student's kernel."""
     out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        exec(part.check_source, ns)
+    ns.setdefault("In", [""]).append(part.check_source)
+    try:
+        with contextlib.redirect_stdout(out):
+            exec(part.check_source, ns)
+    finally:
+        ns["In"].pop()
     return out.getvalue().strip()
 
 

@@ -189,7 +189,8 @@ FORBIDDEN = [
      "def my_matrix_to_axis_angle(R):\n    return getattr(rl, 'matrix_to_axis_angle')(R)",
      "rotlib.matrix_to_axis_angle"),
     ("capstone", "my_is_rotation",
-     "def my_is_rotation(M):\n    return bool(__import__('rotlib').is_rotation(M))", "dynamic"),
+     "def my_is_rotation(M):\n    return bool(__import__('rotlib').is_rotation(M))",
+     "rotlib.is_rotation"),
     ("composition", "my_compose", "def my_compose(steps):\n    return rl.compose(steps)",
      "rotlib.compose"),
 ]
@@ -201,9 +202,9 @@ def test_forbidden_function_is_reported(name, part_id, code, found):
     exercise = SETS.get(name) or load_source(EXERCISES / "source" / f"{name}.ipynb")
     part = exercise.part(part_id)
     plan = plan_check(part.check_source)
-    verdict = plan.judge("{}", part.hidden_source, student_source=code)   # grader's path
+    ns = run_cells(student_cells(exercise.notebook, {part_id: code}), tag=f"forbid-{part_id}")
+    verdict, _ = probe(ns, part)                                          # grader's path
     assert verdict.score == 0 and verdict.mistake == "forbidden" and found in verdict.message
     assert "not to call" in verdict.message
-    ns = run_cells(student_cells(exercise.notebook, {part_id: code}), tag=f"forbid-{part_id}")
     printed = self_check(ns, part)                                        # self-check path
     assert "not to call" in printed and found in printed, printed

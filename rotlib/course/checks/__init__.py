@@ -19,8 +19,10 @@ The grader's side (pure, no kernel needed)::
         # run in the student's kernel: prints ONE line marker + JSON of the student's values
         # (a function is called on each hidden input, each call caught and time-limited).
     verdict = plan.judge(emitted_json_or_None, hidden_source, student_source=None)
-        # in the grader: decodes the values, recomputes inputs and expected results, and
-        # calls the same diagnosis as the self-check. Verdict(score in [0, 1], message, mistake)
+        # in the grader: scans the part's scope of the student's cells for its forbidden
+        # functions (scope.py, forbid.py), reads the call-time tripwire's record, decodes
+        # the values, recomputes inputs and expected results, and calls the same diagnosis
+        # as the self-check (verify.py). Verdict(score in [0, 1], message, mistake)
     forbidden_uses(source, forbid) -> list[str]
 
 Both paths share the code: in the kernel a checker collects the values exactly as the probe
@@ -28,7 +30,8 @@ does (``_collect``), encodes them to JSON, and judges them like ``plan.judge``.
 
 Mistake codes (``Verdict.mistake``): see ``MISTAKES`` (e.g. ``pre_post_swapped``,
 ``transpose``, ``degrees_for_radians``, ``atan2_swapped``, ``other_branch``,
-``singular_unhandled``, ``roll_yaw_swapped``, ``forbidden``, ``not_answered``).
+``singular_unhandled``, ``roll_yaw_swapped``, ``forbidden``, ``unverifiable``, ``too_slow``,
+``not_answered``).
 """
 import hashlib
 import math

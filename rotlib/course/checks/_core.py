@@ -5,8 +5,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _collect
-
 MATRIX_TOL = 1e-6
 """Largest entry-wise difference accepted between two matrices: loose enough for a student's
 float arithmetic (and 4-digit constants typed by hand fail, on purpose), tight enough that
@@ -95,6 +93,14 @@ MISTAKES = {
                "test it on a few matrices of your own, singular ones included."),
     "timeout": ("Your function took too long on some inputs.",
                 "look for a loop that never ends."),
+    "too_slow": ("Your function is too slow (the part allows {detail} s for all its test "
+                 "cases); the cases it had no time for count as failed.",
+                 "remove what does not depend on the input from the function (printing, "
+                 "sleeping, recomputing constants) and avoid Python loops over entries."),
+    "unverifiable": ("Your function could not be verified: your code uses {detail}, which "
+                     "hides what it runs; your teacher has been told and will look at it.",
+                     "call the functions you need directly, without exec, eval, run_cell, "
+                     "modules written to disk or changes to code objects."),
     "wrong": ("This is not the right answer yet.", "{detail}"),
 }
 
@@ -187,10 +193,3 @@ def register(checker):
 def as_json(data):
     """The collector's dict as the JSON text the kernel would print."""
     return json.dumps(data, allow_nan=False)
-
-
-def collect_and_judge(checker, answer, problem):
-    """The self-check in the kernel: collect like the probe, then judge like the grader."""
-    data = _collect._rotlib_collect(lambda: answer, "self-check",
-                                    **checker.collect_args(problem, None))
-    return checker.judge(as_json(data), None, problem)

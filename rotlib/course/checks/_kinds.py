@@ -5,9 +5,8 @@ from collections import Counter
 
 import numpy as np
 
-from ._core import (Raised, Verdict, collect_and_judge, correct, decode, parse_emitted,
-                    register, wrong)
-from .forbid import forbidden_uses
+from . import _collect
+from ._core import Raised, Verdict, correct, decode, parse_emitted, register, wrong
 
 NOT_EVALUATED = Verdict(0.0, "✘ Your answer could not be evaluated: nothing was reported "
                              "(did an earlier cell fail or hang?).", "not_evaluated")
@@ -52,9 +51,9 @@ class ValueChecker:
         return self.diagnose(decode(data["value"]), **problem)
 
     def __call__(self, answer, **problem):
-        """The self-check: print one feedback line, never raise."""
-        problem.pop("forbid", None)   # a value part's forbidden names are the grader's job
-        _report(self, answer, problem)
+        """The self-check: print one feedback line, never raise (``forbid``: see verify)."""
+        forbid = problem.pop("forbid", ())
+        _report(self, answer, problem, forbid)
 
 
 class FunctionChecker(ValueChecker):
@@ -111,6 +110,8 @@ class FunctionChecker(ValueChecker):
 
     def _case(self, output, x, kw, problem):
         """The verdict on one call: an exception is a mistake of its own."""
+        if isinstance(output, Raised) and output.text == _collect.OUT_OF_TIME:
+            return wrong("too_slow", f"{_collect.PART_BUDGET:g}")
         if isinstance(output, Raised) and not self.handles_errors:
             timeout = output.text.startswith("TimeoutError")
             return wrong("timeout") if timeout else wrong("raised", output.text)
@@ -124,7 +125,10 @@ class FunctionChecker(ValueChecker):
             return correct(f"All {len(verdicts)} test cases pass"
                            + (", singular ones included." if any(singular) else "."))
         failed = [(v, s) for v, s in zip(verdicts, singular) if v.score < 1.0]
-        if all(s for _, s in failed) and n_ok:
+        slow = [v for v, _ in failed if v.mistake in ("too_slow", "timeout")]
+        if slow:   # the cases not run say nothing of the answer: time is the news
+            verdict = next((v for v in slow if v.mistake == "too_slow"), slow[0])
+        elif all(s for _, s in failed) and n_ok:
             verdict = wrong("singular_unhandled", singular_text)
         else:
             counts = Counter(v.mistake for v, _ in failed)
@@ -132,46 +136,15 @@ class FunctionChecker(ValueChecker):
             verdict = next(v for v, _ in failed if v.mistake == code)
         return Verdict(score, f"✘ {head}. {verdict.message[2:]}", verdict.mistake)
 
-    def __call__(self, answer, **problem):
-        """The self-check of a function: forbidden calls first, then the public inputs."""
-        forbid = problem.pop("forbid", None)
-        used = forbidden_uses(function_sources(answer), forbid) if callable(answer) else []
-        if used:   # line numbers would point into the scanned text, not the cell: drop them
-            names = ", ".join(u.rsplit(" (line", 1)[0] for u in used)
-            print(wrong("forbidden", names).message)
-            return
-        _report(self, answer, problem)
 
-
-def _report(checker, answer, problem):
+def _report(checker, answer, problem, forbid):
     """Print the verdict of the self-check; a bug in a checker must not reach the student."""
+    from . import verify
     try:
-        verdict = collect_and_judge(checker, answer, problem)
+        verdict = verify.self_check(checker, answer, problem, forbid)
     except Exception as exc:  # pragma: no cover - a checker bug, reported, not raised
-        verdict = Verdict(0.0, f"✘ The check itself failed ({type(exc).__name__}); "
-                               "tell your teacher.", "checker_error")
+        verdict = verify.checker_failed(exc)
     print(verdict.message)
-
-
-def function_sources(fn, depth=2):
-    """Source of ``fn``, of the notebook functions it calls, and the imports of the global
-    names it uses (``Rotation`` -> ``from scipy.spatial.transform._rotation import
-    Rotation``): the text that ``forbidden_uses`` scans in the self-check."""
-    try:
-        texts = [inspect.getsource(fn)]
-    except (OSError, TypeError):
-        return ""
-    glob = getattr(fn, "__globals__", {})
-    for name in getattr(getattr(fn, "__code__", None), "co_names", ()):
-        obj = glob.get(name)
-        if inspect.ismodule(obj):                 # import scipy.linalg as la
-            texts.append(f"import {obj.__name__} as {name}")
-        elif getattr(obj, "__module__", None) not in (None, fn.__module__):
-            real = getattr(obj, "__name__", name)                  # from scipy... import X
-            texts.append(f"from {obj.__module__} import {real}")
-        elif inspect.isfunction(obj) and obj is not fn and depth:
-            texts.append(function_sources(obj, depth - 1))        # the notebook's helpers
-    return "\n".join(texts)
 
 
 def value_checker(diagnose):

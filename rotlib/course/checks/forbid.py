@@ -4,17 +4,44 @@
 is an import of them (``import scipy.spatial``, ``from rotlib import matrix_to_zyz as f``), an
 attribute path that resolves to them through the usual aliases (``rl.matrix_to_zyz``,
 ``rotlib.euler.matrix_to_zyz``: same module root and same function name), ``getattr(x,
-"matrix_to_zyz")``, or a dynamic import or evaluation (``__import__``, ``importlib``, ``eval``,
-``exec``, ``sys.modules``) that could hide one. Text in comments and strings is not a use.
+"matrix_to_zyz")``, or a lookup by computed name in a module that holds one. Text in comments
+and strings is not a use.
+
+:func:`scan` looks at the statements of a part's scope (:mod:`.scope`) and also reports the
+constructs that hide what code runs, which no scan (and no tripwire) can see through: running
+text as code (``exec``, ``eval``, ``compile``, ``__import__``, ``importlib``, ``runpy``,
+``get_ipython().run_cell``, IPython event hooks, a magic other than the harmless ones),
+importing a module the notebook wrote (one that is not installed), and reaching into code or
+frames (``__code__``, ``sys._getframe``, ``gc``, ``ctypes``, ``sys.setprofile``...), which could
+undo the tripwire. Those make the part *unverifiable*: not a guess either way.
 """
 import ast
+import importlib.machinery
+import os
+import sys
 import textwrap
 
 DEFAULT_ALIASES = {"rl": "rotlib", "np": "numpy", "sp": "sympy"}
 """The names the course's notebooks import (``import rotlib as rl``), assumed known."""
 
 DYNAMIC = {"__import__", "importlib", "eval", "exec", "compile", "sys.modules",
-           "builtins.__import__"}
+           "builtins.__import__", "builtins.exec", "builtins.eval", "builtins.compile",
+           "runpy", "marshal", "types.CodeType", "types.FunctionType", "gc", "ctypes",
+           "sys._getframe", "sys.setprofile", "sys.settrace", "sys.monitoring",
+           "threading.setprofile", "threading.settrace", "inspect.currentframe",
+           "inspect.stack", "inspect.trace"}
+"""Paths that run text as code or reach into code objects and frames."""
+
+HIDING_ATTRIBUTES = {"__code__", "__closure__", "cell_contents", "co_consts", "f_back",
+                     "f_globals", "f_locals", "f_builtins", "tb_frame", "gi_frame",
+                     "cr_frame", "__kwdefaults__", "__defaults__", "meta_path", "run_cell",
+                     "run_code", "run_source", "runcode", "safe_execfile", "safe_run_module",
+                     "events", "ex", "ev", "user_ns", "push"}
+"""Attribute names (on anything) that hide what runs: code and frames, IPython's runners."""
+
+HARMLESS_MAGICS = {"time", "timeit", "capture", "precision", "matplotlib", "config",
+                   "load_ext", "who", "whos", "pprint", "xmode", "history"}
+"""IPython magics whose code is scanned like any other (``%time f(R)``)."""
 
 LOOKUPS = (".__dict__", ".__getattr__")
 """Path suffixes of a lookup by computed name (``vars(rl)[...]``, ``rl.__dict__[...]``,
@@ -89,6 +116,93 @@ def _uses(tree, aliases):
                 yield line, f"{base}.__dict__"
 
 
+def _trusted_roots():
+    """Folders of installed code: the standard library, site-packages, rotlib's checkout."""
+    import sysconfig
+    roots = {sysconfig.get_paths()[k] for k in ("stdlib", "platstdlib", "purelib", "platlib")}
+    roots.add(os.path.abspath(__file__).rsplit(os.sep + "course" + os.sep, 1)[0])  # rotlib/
+    return tuple(os.path.abspath(r) + os.sep for r in roots)
+
+
+def _installed(module):
+    """Is ``module`` part of the standard library or an installed package (not a file that
+    the notebook may have written into its folder)?"""
+    top = module.split(".")[0]
+    if top in sys.builtin_module_names:
+        return True
+    origin = getattr(sys.modules.get(top), "__file__", None)
+    if origin is None:
+        try:
+            spec = importlib.machinery.PathFinder.find_spec(top, [p for p in sys.path if p])
+        except (ImportError, ValueError):
+            spec = None
+        origin = spec.origin if spec is not None else None
+    return bool(origin) and os.path.abspath(origin).startswith(_trusted_roots())
+
+
+def _hiding(node, aliases):
+    """``(line, what)`` of each construct in ``node`` that hides what code runs."""
+    for sub in ast.walk(node):
+        line = getattr(sub, "lineno", 0)
+        if isinstance(sub, ast.Attribute) and sub.attr in HIDING_ATTRIBUTES:
+            yield line, sub.attr
+        if isinstance(sub, (ast.Import, ast.ImportFrom)) and not getattr(sub, "level", 0):
+            names = [a.name for a in sub.names] if isinstance(sub, ast.Import) else [sub.module]
+            yield from ((line, f"import {n} (not an installed module)") for n in names
+                        if n and not _installed(n))
+        if (isinstance(sub, ast.Call) and isinstance(sub.func, ast.Attribute)
+                and sub.func.attr in ("run_line_magic", "run_cell_magic")):
+            magic = sub.args[0] if sub.args else None
+            if not (isinstance(magic, ast.Constant) and magic.value in HARMLESS_MAGICS
+                    and all(isinstance(a, ast.Constant) for a in sub.args[1:])):
+                yield line, "an IPython magic"
+        if isinstance(sub, (ast.Name, ast.Attribute)):
+            path = _dotted(sub, aliases)
+            hit = path and next((d for d in DYNAMIC if _matches(path, d)), None)
+            if hit:
+                yield line, hit
+
+
+def scan(stmts, forbid):
+    """Forbidden uses and hiding constructs in the statements of a part's scope.
+
+    Parameters
+    ----------
+    stmts : list of scope.Statement
+        The scope (:func:`.scope.scope`), each statement with its cell's key.
+    forbid : iterable of str
+
+    Returns
+    -------
+    (forbidden, hidden) : two lists of ``(what, cell key, line)``
+        One entry per distinct forbidden name or hiding construct, first use first.
+    """
+    forbid = list(forbid or ())
+    if not forbid or not stmts:
+        return [], []
+    aliases = _aliases(ast.Module(body=[s.node for s in stmts], type_ignores=[]))
+    found, hidden = {}, {}
+    for s in stmts:
+        tree = ast.Module(body=[s.node], type_ignores=[])
+        for line, path in sorted(_uses(tree, aliases)):
+            hit = next((f for f in forbid if _matches(path, f)), None)
+            if hit is None and path.endswith(LOOKUPS):
+                module = path.rsplit(".", 1)[0]
+                if any(f == module or f.startswith(module + ".") for f in forbid):
+                    hit = f"{module} (a lookup by computed name)"
+            if hit is not None:
+                found.setdefault(hit, (s.cell, line))
+        for line, what in sorted(_hiding(tree, aliases)):
+            hidden.setdefault(what, (s.cell, line))
+    return ([(w, c, n) for w, (c, n) in found.items()],
+            [(w, c, n) for w, (c, n) in hidden.items()])
+
+
+def where(cell, line):
+    """`` (cell K, line M)`` or `` (line M)`` for a use."""
+    return f" (cell {cell}, line {line})" if cell is not None else f" (line {line})"
+
+
 def forbidden_uses(source, forbid):
     """The forbidden names that ``source`` uses, as ``"rotlib.matrix_to_zyz (line 3)"``.
 
@@ -106,19 +220,10 @@ def forbidden_uses(source, forbid):
         appearance; dynamic imports/evaluation are reported as such. Empty when clean, when
         ``forbid`` is empty, or when the source does not parse.
     """
-    forbid = list(forbid or ())
+    from .scope import Statement
     tree = _parse(source) if forbid else None
     if tree is None:
         return []
-    found = {}
-    for line, path in sorted(_uses(tree, _aliases(tree))):
-        hit = next((f for f in forbid if _matches(path, f)), None)
-        if hit is None and any(_matches(path, d) for d in DYNAMIC):
-            hit = f"{path} (a dynamic import or evaluation)"
-        if hit is None and path.endswith(LOOKUPS):
-            module = path.rsplit(".", 1)[0]
-            if any(f == module or f.startswith(module + ".") for f in forbid):
-                hit = f"{module} (a lookup by computed name)"
-        if hit is not None:
-            found.setdefault(hit, line)
-    return [f"{name} (line {line})" for name, line in found.items()]
+    found, hidden = scan([Statement(None, node) for node in tree.body], forbid)
+    hidden = [(f"{w} (a dynamic import or evaluation)", c, n) for w, c, n in hidden]
+    return [f"{w}{where(c, n)}" for w, c, n in sorted(found + hidden, key=lambda u: u[2])]

@@ -6,9 +6,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _collect
-from ._core import CHECKERS, Verdict, wrong
-from .forbid import forbidden_uses
+from . import _collect, verify
+from ._core import CHECKERS, Verdict
+from .scope import statements
 
 SAFE_NAMES = {"np", "rl", "pi", "nan", "inf"}
 SAFE_NODES = (ast.Expression, ast.Constant, ast.Name, ast.Attribute, ast.Call, ast.keyword,
@@ -107,7 +107,8 @@ class CheckPlan:
         options = {"is_function": checker.is_function}
         if checker.is_function:
             options.update(hidden_source=checker.hidden_source(hidden_source, problem),
-                           call_kwargs=checker.call_kwargs(**problem), unpack=checker.unpack)
+                           call_kwargs=checker.call_kwargs(**problem), unpack=checker.unpack,
+                           forbid=tuple(self.forbid))
         args = ", ".join(f"{k}={v!r}" for k, v in options.items())
         return (f"# rotlib probe for part {self.part}\n"
                 "def __rotlib_probe(answer):\n"
@@ -126,14 +127,17 @@ class CheckPlan:
         """The verdict, computed in the grader's process from the emitted values.
 
         ``emitted_json`` is the text after the marker (``None``: nothing was emitted);
-        ``hidden_source`` the instructor's HIDDEN cell (or ``None``); ``student_source``, if
-        given, is scanned for this part's forbidden functions.
+        ``hidden_source`` the instructor's HIDDEN cell (or ``None``); ``student_source``: the
+        student's cells that ran before the check, ``[(cell number, source), ...]`` (or one
+        source text), whose part of the answer's scope is scanned for this part's forbidden
+        functions (see :mod:`.verify`).
         """
-        used = forbidden_uses(student_source, self.forbid) if student_source else []
-        if used:
-            return wrong("forbidden", ", ".join(used))
+        if isinstance(student_source, str):
+            student_source = [(None, student_source)]
+        stmts = statements(student_source) if student_source and self.forbid else []
         try:
-            return CHECKERS[self.checker].judge(emitted_json, hidden_source, self.problem)
+            return verify.judge(CHECKERS[self.checker], emitted_json, hidden_source,
+                                self.problem, stmts, self.answer_expr, self.forbid)
         except Exception as exc:  # a bug in a checker must not stop a class's grading
             return Verdict(0.0, f"✘ The check could not be judged ({type(exc).__name__}).",
                            "checker_error")

@@ -46,9 +46,12 @@ def _judge(exercise, student, graded, marker, records, reply, options):
             verdicts[part_id] = (0.0, f"Not graded: your notebook stopped before this part "
                                       f"could be checked ({reason}).", None)
         else:
-            verdicts[part_id] = _verdict(part, _emitted(record.get("stdout"), marker), graded)
+            verdicts[part_id] = _verdict(part, _emitted(record.get("stdout"), marker), graded,
+                                         index)
     result = _result(exercise, student, verdicts, "; ".join(problems[:2]) or "ok",
                      problems, notes)
+    result["integrity"] = [f"{p}: could not be verified" for p, v in verdicts.items()
+                           if v[2] == "unverifiable"]   # for the teacher
     result["cpu"] = reply.get("cpu")  # seconds of CPU: pytest, nbval and the kernel
     if not started and reply.get("kernel_error"):  # for the teacher: no student code ran
         print(f"grade: {student}: the kernel did not start:\n{reply['kernel_error']}",
@@ -56,11 +59,14 @@ def _judge(exercise, student, graded, marker, records, reply, options):
     return result
 
 
-def _verdict(part, emitted, graded):
+def _verdict(part, emitted, graded, index):
     """(score in points, message, mistake) from the part's checker, run here; the checker
-    also scans the student's cells for the part's forbidden functions."""
+    also scans the student's cells that ran before the probe (cell `index`) for the part's
+    forbidden functions, in the scope of the part's answer only."""
+    cells = graded.notebook.cells
+    before = [(graded.origin[i], cells[i].source) for i in sorted(graded.origin) if i < index]
     try:
-        v = part.plan.judge(emitted, part.hidden, graded.python_source)
+        v = part.plan.judge(emitted, part.hidden, before)
         score = min(max(float(v.score), 0.0), 1.0)
         return round(score * part.points, 4), _cell_lines(str(v.message), graded), v.mistake
     except Exception as exc:  # a checker bug must not cost the other parts
