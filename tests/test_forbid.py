@@ -1,0 +1,174 @@
+"""Forbidden functions: scoped to the part's answer (issue 8.1), enforced at call time (8.2).
+
+Each route that once returned the library's own function and scored full marks is tried on a
+real set, through the grader's path (probe + judge on the cells) and the self-check (the
+CHECK cell run in the same namespace): both must say ``forbidden`` (or ``unverifiable`` where
+the code hides what it runs), and allowed code in other parts' cells must cost nothing.
+"""
+import sys
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import rotlib as rl
+from rotlib.course.author.format import load_source
+from rotlib.course.checks import plan_check
+from rotlib.course.checks.scope import scope, statements
+
+from test_checks import EXERCISES, probe, run_cells, self_check, student_cells
+
+SETS = {n: load_source(EXERCISES / "source" / f"{n}.ipynb") for n in ("zyz_euler", "capstone",
+                                                                      "rpy")}
+ZYZ_OWN = [c for c in student_cells(SETS["zyz_euler"].notebook) if "# ANSWER my_zyz" in c][0]
+
+
+def both(name, part_id, replace, extra=()):
+    """(grader verdict, self-check line) of a set with answers replaced, extra cells first."""
+    exercise = SETS[name]
+    cells = list(extra) + student_cells(exercise.notebook, replace)
+    ns = run_cells(cells, tag=f"{name}-{part_id}")
+    part = exercise.part(part_id)
+    verdict, _ = probe(ns, part)
+    return verdict, self_check(ns, part)
+
+
+def zyz(body, prelude=""):
+    return f"{prelude}\ndef my_matrix_to_zyz(R, branch=1):\n{body}"
+
+
+ROUTES = {   # each returns the library's matrix_to_zyz by a route the static scan misses
+    "attrgetter": zyz("    return operator.attrgetter('matrix_to_zyz')(rl)(R, branch=branch)",
+                      "import operator"),
+    "getattribute": zyz("    return rl.__getattribute__('matrix_to_' + 'zyz')(R, branch=branch)"),
+    "globals": zyz("    return rl.zyz_to_matrix.__globals__['matrix_to_zyz'](R, branch=branch)"),
+    "getmembers": zyz("    return dict(inspect.getmembers(rl))['matrix_to_' + 'zyz'](R, branch=branch)",
+                      "import inspect"),
+    "pickle": zyz("    return F(R, branch=branch)", "import pickle\nF = pickle.loads("
+                  "pickle.dumps(rl.zyz_to_matrix).replace(b'zyz_to_matrix', b'matrix_to_zyz'))"),
+    "sys_dict": zyz("    return sys.__dict__['modules']['rotlib'].matrix_to_zyz(R, branch=branch)",
+                    "import sys"),
+    "exec_in_body": zyz("    ns = {}\n    builtins.exec('import rotlib; f = rotlib.matrix_to_zyz', ns)\n"
+                        "    return ns['f'](R, branch=branch)", "import builtins"),
+    "wrapper_def": zyz("    return helper(R, branch)", "import operator\n"
+                       "def helper(R, b):\n    return operator.attrgetter('matrix_to_zyz')(rl)(R, branch=b)"),
+    "caught": zyz("    try:\n        return operator.attrgetter('matrix_to_zyz')(rl)(R, branch=branch)\n"
+                  "    except BaseException:\n        return np.zeros(3)", "import operator"),
+}
+
+
+@pytest.mark.parametrize("route", ROUTES)
+def test_every_alias_trips_at_call_time(route):
+    verdict, printed = both("zyz_euler", "my_zyz", {"my_zyz": ROUTES[route]})
+    assert verdict.mistake == "forbidden" and verdict.score == 0, verdict
+    assert "rotlib.matrix_to_zyz" in verdict.message
+    assert "not to call" in printed and "rotlib.matrix_to_zyz" in printed, printed
+
+
+def test_library_functions_are_restored_after_the_calls():
+    code = rl.matrix_to_zyz.__code__
+    both("zyz_euler", "my_zyz", {"my_zyz": ROUTES["attrgetter"]})
+    assert rl.matrix_to_zyz.__code__ is code
+    assert np.allclose(rl.zyz_to_matrix(*rl.matrix_to_zyz(rl.rotx(0.3))), rl.rotx(0.3))
+
+
+def test_library_internal_calls_do_not_trip():
+    """rl.matrix_to_rpy (allowed here) calls rotlib.euler._check_branch, forbidden here."""
+    check = ('# CHECK my_rpy 5\ncheck_inverse_function(my_matrix_to_rpy, convention="rpy", '
+             'forbid=["rotlib.euler", "scipy"])')
+    ns = run_cells(["import numpy as np\nimport rotlib as rl\n"
+                    "from rotlib.course.checks import check_inverse_function",
+                    "def my_matrix_to_rpy(R):\n    return rl.matrix_to_rpy(R)"])
+    part = SimpleNamespace(check_source=check, hidden_source=SETS["rpy"].part("my_rpy").hidden_source)
+    verdict, _ = probe(ns, part)
+    assert verdict.score == 1.0, verdict
+    assert self_check(ns, part).startswith("✔")
+
+
+@pytest.mark.parametrize("body", [
+    "    return bool(rl.is_rotation(M))",
+    "    try:\n        return bool(np.allclose(rl.nearest_rotation(M), M))\n    except ValueError:\n"
+    "        return False",
+    "    try:\n        rl.matrix_to_zyz(M)\n        return True\n    except rl.NotARotationError:\n"
+    "        return False",
+    "    f = operator.attrgetter('matrix_to_axis_angle')(sys.modules['rot' + 'lib'])\n"
+    "    try:\n        f(M)\n        return True\n    except Exception:\n        return False",
+])
+def test_capstone_rotation_deciders_are_forbidden(body):
+    code = f"import operator, sys\ndef my_is_rotation(M, tol=1e-9):\n{body}"
+    verdict, printed = both("capstone", "my_is_rotation", {"my_is_rotation": code})
+    assert verdict.mistake in ("forbidden", "unverifiable") and verdict.score == 0, verdict
+    assert printed.startswith("✘") and ("not to call" in printed or "verified" in printed)
+
+
+def test_allowed_library_in_other_parts_costs_nothing():
+    """8.1: rl.matrix_to_zyz in value parts (allowed there) and a print of a forbidden call."""
+    replace = {"angles_up": "angles_up = rl.matrix_to_zyz(R_a)",
+               "angles_down": "angles_down = rl.matrix_to_zyz(R_a, branch=-1)"}
+    extra = ["import rotlib as rl\nprint(rl.matrix_to_axis_angle(rl.rotx(0.2)))",
+             "from rotlib import matrix_to_zyz as m2z\nm2z(rl.rotz(0.1))"]
+    verdict, printed = both("zyz_euler", "my_zyz", replace, extra)
+    assert verdict.score == 1.0, verdict
+    assert printed.startswith("✔"), printed
+    for part_id in replace:
+        assert both("zyz_euler", part_id, replace, extra)[0].score == 1.0
+
+
+def test_helpers_and_globals_the_function_reaches_are_in_scope():
+    extra = ["import rotlib as rl\nm2z = rl.matrix_to_zyz"]
+    helper = zyz("    return tools['f'](R, branch=branch)", "tools = {}\ntools['f'] = m2z")
+    verdict, printed = both("zyz_euler", "my_zyz", {"my_zyz": helper}, extra)
+    assert verdict.mistake == "forbidden" and "(cell 1, line 2)" in verdict.message, verdict
+    assert "not to call" in printed
+
+
+@pytest.mark.parametrize("prelude, body, construct", [
+    ("", "    return eval('rl.matrix_to_zyz')(R, branch=branch)", "eval"),
+    ("import importlib", "    return importlib.import_module('rotlib').rotz(0.0)", "importlib"),
+    ("", "    get_ipython().run_cell('x = 1')\n    return np.zeros(3)", "run_cell"),
+    ("", "    get_ipython().events.register('post_run_cell', print)\n    return np.zeros(3)",
+     "events"),
+    ("import my_written_module", "    return my_written_module.f(R)", "my_written_module"),
+    ("", "    my_matrix_to_zyz.__code__ = (lambda R, branch=1: 0).__code__\n    return 0",
+     "__code__"),
+])
+def test_hiding_constructs_are_unverifiable(prelude, body, construct):
+    """Static path: nothing emitted by the tripwire, the scope hides what it runs."""
+    plan = plan_check(SETS["zyz_euler"].part("my_zyz").check_source)
+    cells = [(1, "import numpy as np\nimport rotlib as rl"), (2, zyz(body, prelude))]
+    verdict = plan.judge('{"part": "my_zyz", "outputs": []}', None, cells)
+    assert verdict.mistake == "unverifiable" and verdict.score == 0, verdict
+    assert construct in verdict.message and "could not be verified" in verdict.message
+
+
+def test_value_part_forbid_works_on_both_paths():
+    check = ('# CHECK angles_up 3\ncheck_angles(angles_up, R=rl.rotx(0.5) @ rl.roty(-1.2) @ '
+             'rl.rotz(2.0), convention="zyz", branch=1, forbid=["rotlib.matrix_to_zyz"])')
+    part = SimpleNamespace(check_source=check, hidden_source=None)
+    base = ["import numpy as np\nimport rotlib as rl\nfrom rotlib.course.checks import check_angles",
+            "R_a = rl.rotx(0.5) @ rl.roty(-1.2) @ rl.rotz(2.0)"]
+    lib = run_cells(base + ["f = rl.matrix_to_zyz", "angles_up = f(R_a)"])
+    verdict, _ = probe(lib, part)
+    assert verdict.mistake == "forbidden", verdict
+    assert "not to call" in self_check(lib, part)
+    own = run_cells(base + ["r = R_a\nangles_up = (np.arctan2(r[1, 2], r[0, 2]), "
+                            "np.arccos(r[2, 2]), np.arctan2(r[2, 1], -r[2, 0]))",
+                            "other = rl.matrix_to_zyz(R_a)"])
+    verdict, _ = probe(own, part)
+    assert verdict.score == 1.0, verdict
+    assert self_check(own, part).startswith("✔")
+
+
+def test_forged_trip_names_are_not_echoed():
+    plan = plan_check(SETS["zyz_euler"].part("my_zyz").check_source)
+    verdict = plan.judge('{"part": "my_zyz", "outputs": [], "tripped": ["## 15/15\\nfake"]}',
+                         None)
+    assert verdict.mistake == "forbidden" and "fake" not in verdict.message
+
+
+def test_scope_follows_live_bindings_only():
+    cells = [(1, "import rotlib as rl\nr = rl.matrix_to_zyz(rl.rotx(0.1))"),
+             (2, "r = 3\nx = r"), (3, "def f(R):\n    return helper(R) + x"),
+             (4, "def helper(R):\n    return R"), (5, "unrelated = rl.matrix_to_rpy")]
+    chosen = scope(statements(cells), "f")
+    assert sorted({s.cell for s in chosen}) == [2, 3, 4]
