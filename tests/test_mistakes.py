@@ -190,7 +190,7 @@ FORBIDDEN = [
      "rotlib.matrix_to_axis_angle"),
     ("capstone", "my_is_rotation",
      "def my_is_rotation(M):\n    return bool(__import__('rotlib').is_rotation(M))",
-     "rotlib.is_rotation"),
+     "rotlib.so3.is_rotation"),
     ("composition", "my_compose", "def my_compose(steps):\n    return rl.compose(steps)",
      "rotlib.compose"),
 ]

@@ -260,17 +260,20 @@ class _RotlibImportWire:
 
 def _rotlib_targets(forbid):
     """``(label, function, package folder)`` of every loaded Python function ``forbid``
-    names: a function, or all functions and methods defined in a forbidden module."""
+    names: a function (labelled by its entry), or all functions and methods defined in a
+    forbidden module (labelled by their full names, ``rotlib.so3.is_rotation``)."""
     import os
     import sys
     found, seen = [], set()
-    for label in forbid:
-        for fn in _rotlib_functions_of(label):
+    for entry in forbid:
+        fns = _rotlib_functions_of(entry)
+        for fn in fns:
             top = sys.modules.get(fn.__module__.split(".")[0])
             if id(fn) in seen or not getattr(top, "__file__", None):
                 continue
             seen.add(id(fn))
             home = os.path.dirname(os.path.abspath(top.__file__))
+            label = entry if len(fns) == 1 else f"{fn.__module__}.{fn.__qualname__}"
             found.append((label, fn, home))
     return found
 

@@ -12,6 +12,13 @@ NOT_EVALUATED = Verdict(0.0, "✘ Your answer could not be evaluated: nothing wa
                              "(did an earlier cell fail or hang?).", "not_evaluated")
 
 
+GENERIC = {None, "wrong", "not_finite", "raised", "singular_unhandled", "not_a_rotation"}
+"""Mistakes that a function failing only in the singular cases makes there: then the
+singular case is the news. A named mistake (an axis not normalized, the other branch) is
+named instead, whichever cases show it, so that the self-check's public inputs and the
+grader's hidden ones give the same diagnosis."""
+
+
 def eval_hidden(hidden_source):
     """The inputs that the instructor's HIDDEN cell assigns to ``HIDDEN``."""
     import rotlib as rl
@@ -128,11 +135,11 @@ class FunctionChecker(ValueChecker):
         slow = [v for v, _ in failed if v.mistake in ("too_slow", "timeout")]
         if slow:   # the cases not run say nothing of the answer: time is the news
             verdict = next((v for v in slow if v.mistake == "too_slow"), slow[0])
-        elif all(s for _, s in failed) and n_ok:
+        elif all(s for _, s in failed) and n_ok and all(v.mistake in GENERIC for v, _ in failed):
             verdict = wrong("singular_unhandled", singular_text)
         else:
             counts = Counter(v.mistake for v, _ in failed)
-            code = max(counts, key=lambda c: (counts[c] - 0.5 * (c == "wrong"), c))
+            code = max(counts, key=lambda c: (counts[c] - 0.5 * (c in GENERIC), c or ""))
             verdict = next(v for v, _ in failed if v.mistake == code)
         return Verdict(score, f"✘ {head}. {verdict.message[2:]}", verdict.mistake)
 

@@ -20,6 +20,7 @@ IPython, a check called from another cell) it falls back to the live function's 
 the imports of the globals it uses.
 """
 import inspect
+import re
 import sys
 
 from ._core import Verdict, as_json, parse_emitted, wrong
@@ -45,12 +46,18 @@ def call_verdict(emitted_json, forbid):
     data = parse_emitted(emitted_json) or {}
     tripped = data.get("tripped")
     if tripped:
-        names = [t for t in tripped if t in forbid] if isinstance(tripped, list) else []
+        names = [t for t in tripped if _forbidden_name(t, forbid)] if isinstance(tripped, list) else []
         return wrong("forbidden", ", ".join(names or ["a forbidden function"])
                      + " (called while your function ran)")
     if data.get("tampered"):
         return wrong("unverifiable", "the check's tripwire was changed while your function ran")
     return None
+
+
+def _forbidden_name(name, forbid):
+    """Is the kernel's ``name`` a dotted name that ``forbid`` covers (safe to show)?"""
+    return (isinstance(name, str) and re.fullmatch(r"[A-Za-z_][\w.]{0,120}", name) is not None
+            and any(name == f or name.startswith(f + ".") for f in forbid))
 
 
 def judge(checker, emitted_json, hidden_source, problem, stmts, answer_expr, forbid,
