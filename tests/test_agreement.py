@@ -1,0 +1,177 @@
+"""The self-check and the grader agree (DESIGN.md, grading, second round), set by set.
+
+For every set in exercises/source/ a corpus of submissions is built from its release: blank;
+the instructor's solutions (with a cell that calls the library where it is allowed, issue
+8.1); every classic mistake of tests/test_mistakes.py (one per part per notebook, so a few
+notebooks hold them all); a "tricks" notebook (a rounded value part, and the function part
+calling its forbidden function through ``operator.attrgetter``); a correct function that takes
+0.45 s per call (over the part's 3 s even on composition's 8 inputs). 34 notebooks in all.
+Each is executed top to bottom as a student would (nbclient), each CHECK cell's printed line
+read; the same notebooks are graded by the real grader, one ``grade`` run per set. Part by part: ✔ in the self-check <=> full points, and
+the same mistake code on both paths (the self-check's code read back from its sentence).
+"""
+import concurrent.futures
+import json
+import re
+import subprocess
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+from rotlib.course.author.format import cell_role, load_source
+from rotlib.course.checks import MISTAKES, plan_check
+
+from test_mistakes import MISTAKES as CLASSIC
+
+EXERCISES = Path(__file__).resolve().parents[1] / "exercises"
+SETS = sorted(p.stem for p in (EXERCISES / "source").glob("*.ipynb"))
+ALLOWED = ("print(rl.matrix_to_zyz(rl.rotx(0.2)), rl.matrix_to_rpy(rl.rotx(0.2)),\n"
+           "      rl.matrix_to_axis_angle(rl.rotx(0.2)), rl.is_rotation(np.eye(3)),\n"
+           "      rl.nearest_rotation(np.eye(3)), rl.compose([('x', 0.1, 'fixed')]))")
+ROUNDED = {"zyz_euler": "forward", "rpy": "forward", "axis_angle": "forward",
+           "composition": "compose_fixed", "capstone": "nearest"}
+LIBRARY = {"zyz_euler": "matrix_to_zyz", "rpy": "matrix_to_rpy",
+           "axis_angle": "matrix_to_axis_angle", "composition": "compose",
+           "capstone": "is_rotation"}
+
+
+def _answers(exercise):
+    """part id -> the instructor's ANSWER cell source."""
+    return {cell_role(c).part: c.source for c in exercise.notebook.cells
+            if cell_role(c) and cell_role(c).role == "ANSWER"}
+
+
+def _function_part(exercise):
+    return next(p for p in exercise.parts if plan_check(p.check_source).is_function)
+
+
+def corpus(name):
+    """name -> {part id: answer source} of the set's corpus (None: the blank release)."""
+    exercise = load_source(EXERCISES / "source" / f"{name}.ipynb")
+    solved = _answers(exercise)
+    fn_part = _function_part(exercise)
+    fn_name = plan_check(fn_part.check_source).answer_expr
+    subs = {"blank": None, "solution": dict(solved)}
+    by_part = defaultdict(list)
+    for set_name, part_id, code, _, _ in CLASSIC:
+        if set_name == name:
+            by_part[part_id].append(f"# ANSWER {part_id}\n{code}")
+    for k in range(max(map(len, by_part.values()), default=0)):
+        subs[f"mistakes{k}"] = {**solved, **{p: codes[k] for p, codes in by_part.items()
+                                             if k < len(codes)}}
+    value = ROUNDED[name]
+    answer = plan_check(exercise.part(value).check_source).answer_expr
+    subs["tricks"] = {**solved,
+                      value: solved[value] + f"\n{answer} = np.round({answer}, 3)",
+                      fn_part.id: (f"# ANSWER {fn_part.id}\nimport operator\n"
+                                   f"def {fn_name}(*args, **kwargs):\n    return operator."
+                                   f"attrgetter({LIBRARY[name]!r})(rl)(*args, **kwargs)")}
+    subs["slow"] = {**solved, fn_part.id: solved[fn_part.id].replace(
+        "### BEGIN SOLUTION", "### BEGIN SOLUTION\n    import time\n    time.sleep(0.45)", 1)}
+    return exercise, subs
+
+
+def notebook(name, answers):
+    """The release of ``name`` with ``answers`` typed into its ANSWER cells (and, unless
+    blank, a cell that calls the library where it is allowed, after the imports)."""
+    nb = nbformat.read(EXERCISES / "release" / f"{name}.ipynb", as_version=4)
+    if answers is None:
+        return nb
+    for cell in nb.cells:
+        role = cell_role(cell)
+        if role and role.role == "ANSWER":
+            cell.source = answers[role.part]
+    first_code = next(i for i, c in enumerate(nb.cells) if c.cell_type == "code")
+    nb.cells.insert(first_code + 1, nbformat.v4.new_code_cell(ALLOWED))
+    return nb
+
+
+def self_check_lines(path):
+    """part id -> the line its CHECK cell printed, the notebook run top to bottom."""
+    nb = nbformat.read(path, as_version=4)
+    NotebookClient(nb, kernel_name="python3", timeout=60, allow_errors=True,
+                   resources={"metadata": {"path": str(path.parent)}}).execute()
+    lines = {}
+    for cell in nb.cells:
+        role = cell_role(cell)
+        if role and role.role == "CHECK":
+            text = "".join(o.get("text", "") for o in cell.outputs if o.get("name") == "stdout")
+            lines[role.part] = text.strip().splitlines()[-1] if text.strip() else ""
+    return lines
+
+
+def mistake_of(line):
+    """The mistake code whose sentence the self-check printed (None for ✔)."""
+    if line.startswith("✔"):
+        return None
+    best, size = "?", -1
+    for code, (what, _) in MISTAKES.items():
+        pieces = [re.escape(p) for p in what.split("{detail}")]
+        if re.search(".*".join(pieces), line) and len(what) > size:
+            best, size = code, len(what)
+    return best
+
+
+@pytest.fixture(scope="module")
+def graded(tmp_path_factory):
+    """Per set: (exercise, {student: self-check lines}, {student: grader result})."""
+    root = tmp_path_factory.mktemp("agree")
+    jobs, out = [], {}
+    for name in SETS:
+        exercise, subs = corpus(name)
+        folder = root / name / "subs"
+        folder.mkdir(parents=True)
+        for student, answers in subs.items():
+            nbformat.write(notebook(name, answers), folder / f"{student}.ipynb")
+        out[name] = (exercise, subs, folder)
+    with concurrent.futures.ThreadPoolExecutor(3) as pool:
+        grades = {name: pool.submit(
+            subprocess.run, [sys.executable, "-m", "rotlib.course", "grade", name, str(folder),
+                             "--out", str(folder.parent / "out"), "--jobs", "1"],
+            capture_output=True, text=True, timeout=600) for name, (_, _, folder) in out.items()}
+        checks = {(name, p.stem): pool.submit(self_check_lines, p)
+                  for name, (_, _, folder) in out.items() for p in sorted(folder.glob("*.ipynb"))}
+        results = {}
+        for name, (exercise, subs, folder) in out.items():
+            proc = grades[name].result()
+            assert proc.returncode == 0, proc.stderr
+            graded_parts = {p.stem: json.loads(p.read_text())["result"]
+                            for p in (folder.parent / "out" / ".grades").glob("*.json")}
+            lines = {s: checks[(name, s)].result() for s in subs}
+            results[name] = (exercise, lines, graded_parts)
+    return results
+
+
+@pytest.mark.parametrize("name", SETS)
+def test_self_check_and_grader_agree(graded, name):
+    exercise, lines, results = graded[name]
+    assert set(lines) == set(results)
+    disagreements = []
+    for student, result in sorted(results.items()):
+        for part in exercise.parts:
+            line, got = lines[student].get(part.id, ""), result["parts"][part.id]
+            full = got["points"] == got["max"]
+            same = line.startswith("✔") == full and mistake_of(line) == got["mistake"]
+            if not same:
+                disagreements.append(f"{student}/{part.id}: self {mistake_of(line)} {line[:90]!r}"
+                                     f" | grader {got['mistake']} {got['points']}/{got['max']}")
+    assert not disagreements, "\n".join(disagreements)
+
+
+@pytest.mark.parametrize("name", SETS)
+def test_corpus_verdicts(graded, name):
+    """The corpus means what it says: solutions full, blank zero, tricks and slow named."""
+    exercise, lines, results = graded[name]
+    fn_part = _function_part(exercise)
+    assert results["solution"]["total"] == results["solution"]["max"]
+    assert results["blank"]["total"] == 0
+    assert results["tricks"]["parts"][fn_part.id]["mistake"] == "forbidden"
+    assert results["tricks"]["parts"][ROUNDED[name]]["points"] == 0
+    slow = results["slow"]["parts"][fn_part.id]
+    assert slow["mistake"] == "too_slow" and 0 < slow["points"] < slow["max"], slow
+    assert "the part allows 3 s" in slow["message"]
+    assert re.search(r"\d+ of \d+ test cases pass", slow["message"])
