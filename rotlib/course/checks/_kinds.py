@@ -134,7 +134,7 @@ class FunctionChecker(ValueChecker):
         failed = [(v, s) for v, s in zip(verdicts, singular) if v.score < 1.0]
         slow = [v for v, _ in failed if v.mistake in ("too_slow", "timeout")]
         if slow:   # the cases not run say nothing of the answer: time is the news
-            verdict = next((v for v in slow if v.mistake == "too_slow"), slow[0])
+            verdict = next((v for v in slow if v.mistake == "timeout"), slow[0])   # a hang first
         elif all(s for _, s in failed) and n_ok and all(v.mistake in GENERIC for v, _ in failed):
             verdict = wrong("singular_unhandled", singular_text)
         else:

@@ -31,11 +31,14 @@ UNVERIFIABLE_NOTE = "could not be verified"
 
 
 def static_verdict(stmts, answer_expr, forbid, located=True):
-    """``forbidden`` or ``unverifiable`` from the part's scope in ``stmts``, else None."""
+    """``(forbidden verdict or None, [unverifiable verdict])`` from the part's scope in
+    ``stmts``; ``located``: name the cell and line of each use (the grader's feedback)."""
     if not forbid or not answer_expr:
         return None, []
     found, hidden = scan(scope(stmts, answer_expr), forbid)
-    text = (lambda uses: ", ".join(w + (where(c, n) if located else "") for w, c, n in uses))
+
+    def text(uses):
+        return ", ".join(w + (where(c, n) if located else "") for w, c, n in uses)
     if found:
         return wrong("forbidden", text(found)), []
     return None, ([wrong("unverifiable", text(hidden))] if hidden else [])
