@@ -41,17 +41,15 @@ class Statement:
 def cell_python(source, depth=0):
     """A cell's IPython source as Python, followed by the Python inside its magics
     (``%time f(R)``, ``%%capture`` cells); ``""`` if it does not compile (it never runs)."""
-    try:
-        from IPython.core.inputtransformer2 import TransformerManager
-        python = TransformerManager().transform_cell(source)
-    except ImportError:  # pragma: no cover - IPython is always there where cells run
-        python = source
+    try:   # plain Python is its own translation (IPython's syntax is never valid Python)
+        python, tree = source, ast.parse(source)
     except (SyntaxError, ValueError):
-        return ""
-    try:
-        tree = ast.parse(python)
-    except (SyntaxError, ValueError):
-        return ""
+        try:
+            from IPython.core.inputtransformer2 import TransformerManager
+            python = TransformerManager().transform_cell(source)
+            tree = ast.parse(python)
+        except (ImportError, SyntaxError, ValueError):
+            return ""
     inner = []
     for node in ast.walk(tree):
         if (depth < 3 and isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
@@ -194,14 +192,14 @@ def _reads(node):
     return eager, deferred
 
 
-def _live(stmts, name, end):
-    """Indices of the statements before ``end`` whose binding of ``name`` is live there."""
+def _live(touched, bound, name, end):
+    """Indices of the statements before ``end`` whose binding of ``name`` is live there
+    (``touched``/``bound``: :func:`_touched`/:func:`_bound_here` of each statement)."""
     found = []
     for i in range(end - 1, -1, -1):
-        node = stmts[i].node
-        if name in _touched(node):
+        if name in touched[i]:
             found.append(i)
-            if name in _bound_here(node):
+            if name in bound[i]:
                 break
     return found
 
@@ -227,9 +225,11 @@ def scope(stmts, answer_expr):
         In execution order; empty if nothing binds the answer.
     """
     chosen, todo, end = set(), [(answer_root(answer_expr), len(stmts))], len(stmts)
+    touched = [_touched(s.node) for s in stmts]
+    bound = [_bound_here(s.node) for s in stmts]
     while todo:
         name, before = todo.pop()
-        for i in _live(stmts, name, before):
+        for i in _live(touched, bound, name, before):
             if i not in chosen:
                 chosen.add(i)
                 eager, deferred = _reads(stmts[i].node)
