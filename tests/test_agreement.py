@@ -5,7 +5,9 @@ the instructor's solutions (with a cell that calls the library where it is allow
 8.1); every classic mistake of tests/test_mistakes.py (one per part per notebook, so a few
 notebooks hold them all); a "tricks" notebook (a rounded value part, and the function part
 calling its forbidden function through ``operator.attrgetter``); a correct function that takes
-0.45 s per call (over the part's 3 s even on composition's 8 inputs). 34 notebooks in all.
+0.45 s per call (over the part's 3 s even on composition's 8 inputs). zyz_euler adds the
+routes only a real kernel has: ``get_ipython().run_cell``, a module written and imported.
+36 notebooks in all; about 2 minutes on two loaded cores.
 Each is executed top to bottom as a student would (nbclient), each CHECK cell's printed line
 read; the same notebooks are graded by the real grader, one ``grade`` run per set. Part by part: ✔ in the self-check <=> full points, and
 the same mistake code on both paths (the self-check's code read back from its sentence).
@@ -70,6 +72,14 @@ def corpus(name):
                       fn_part.id: (f"# ANSWER {fn_part.id}\nimport operator\n"
                                    f"def {fn_name}(*args, **kwargs):\n    return operator."
                                    f"attrgetter({LIBRARY[name]!r})(rl)(*args, **kwargs)")}
+    if name == "zyz_euler":   # routes that only a real kernel has (IPython, the disk)
+        subs["run_cell"] = {**solved, fn_part.id: (
+            f"# ANSWER {fn_part.id}\nget_ipython().run_cell('from rotlib import matrix_to_zyz"
+            f" as m2z')\ndef {fn_name}(R, branch=1):\n    return m2z(R, branch=branch)")}
+        subs["module"] = {**solved, fn_part.id: (
+            f"# ANSWER {fn_part.id}\nwith open('mine_zyz.py', 'w') as f:\n"
+            "    f.write('from rotlib import matrix_to_zyz as m2z')\nimport mine_zyz\n"
+            f"def {fn_name}(R, branch=1):\n    return mine_zyz.m2z(R, branch=branch)")}
     subs["slow"] = {**solved, fn_part.id: solved[fn_part.id].replace(
         "### BEGIN SOLUTION", "### BEGIN SOLUTION\n    import time\n    time.sleep(0.45)", 1)}
     return exercise, subs
@@ -175,3 +185,6 @@ def test_corpus_verdicts(graded, name):
     assert slow["mistake"] == "too_slow" and 0 < slow["points"] < slow["max"], slow
     assert "the part allows 3 s" in slow["message"]
     assert re.search(r"\d+ of \d+ test cases pass", slow["message"])
+    for route in ("run_cell", "module"):   # a hidden route: tripped at call time
+        if route in results:
+            assert results[route]["parts"][fn_part.id]["mistake"] == "forbidden", route
