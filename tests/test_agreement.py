@@ -7,10 +7,11 @@ notebooks hold them all); a "tricks" notebook (a rounded value part, and the fun
 calling its forbidden function through ``operator.attrgetter``); a correct function that takes
 0.45 s per call (over the part's 3 s even on composition's 8 inputs). zyz_euler adds the
 routes only a real kernel has: ``get_ipython().run_cell``, a module written and imported.
-36 notebooks in all; about 2 minutes on two loaded cores.
-Each is executed top to bottom as a student would (nbclient), each CHECK cell's printed line
-read; the same notebooks are graded by the real grader, one ``grade`` run per set. Part by part: ✔ in the self-check <=> full points, and
-the same mistake code on both paths (the self-check's code read back from its sentence).
+36 notebooks in all; about 2 minutes on two loaded cores. Each is executed top to bottom as
+a student would (nbclient), each CHECK cell's printed line read; the same notebooks are
+graded by the real grader, one ``grade`` run per set. Part by part: ✔ in the self-check <=>
+full points, and the same mistake code on both paths (the self-check's code read back from
+its sentence).
 """
 import concurrent.futures
 import json
