@@ -172,3 +172,28 @@ def test_scope_follows_live_bindings_only():
              (4, "def helper(R):\n    return R"), (5, "unrelated = rl.matrix_to_rpy")]
     chosen = scope(statements(cells), "f")
     assert sorted({s.cell for s in chosen}) == [2, 3, 4]
+
+
+def test_value_scope_resolves_names_where_the_statement_runs():
+    """The answer computed from r before r was rebound: the earlier binding is in scope."""
+    cells = [(1, "import rotlib as rl\nr = rl.matrix_to_zyz(rl.rotx(0.1))"), (2, "angles = r"),
+             (3, "r = 0"), (4, "def f():\n    return r")]
+    assert [s.cell for s in scope(statements(cells), "angles")] == [1, 1, 2]
+    assert [s.cell for s in scope(statements(cells), "f")] == [3, 4]
+
+
+def test_magics_are_scanned_and_unknown_ones_hide():
+    plan = plan_check(SETS["zyz_euler"].part("my_zyz").check_source)
+    capture = [(1, "%%capture\nimport rotlib\nm2z = rotlib.matrix_to_zyz"),
+               (2, zyz("    return m2z(R, branch=branch)"))]
+    verdict = plan.judge('{"part": "my_zyz", "outputs": []}', None, capture)
+    assert verdict.mistake == "forbidden" and "(cell 1, line " in verdict.message
+    for binder in ("%run helper.py", "get_ipython().run_cell('helper = 1')"):
+        run = [(1, "import rotlib as rl"), (2, binder), (3, "x = 1"),
+               (4, zyz("    return helper(R)"))]
+        verdict = plan.judge('{"part": "my_zyz", "outputs": []}', None, run)
+        assert verdict.mistake == "unverifiable", (binder, verdict)
+    for binder in ("from rotlib import *", "globals()['helper'] = rl.matrix_to_zyz"):
+        hidden = [(1, "import rotlib as rl"), (2, binder), (3, zyz("    return helper(R)"))]
+        verdict = plan.judge('{"part": "my_zyz", "outputs": []}', None, hidden)
+        assert verdict.mistake == "forbidden", (binder, verdict)

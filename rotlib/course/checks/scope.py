@@ -20,14 +20,26 @@ where the statement runs. A top-level unconditional binding (``x = ...``, ``def 
 ``import x``) hides the earlier ones; bindings inside ``if``/``for``/``try`` blocks, augmented
 assignments and in-place changes (``d[k] = ...``, ``d.k = ...``, ``d.append(...)``) add to
 them. So a helper function, the global it reads and the import its alias comes from are in
-the scope; the cell of another part that calls ``rl.matrix_to_zyz`` is not.
+the scope; the cell of another part that calls ``rl.matrix_to_zyz`` is not. A name read but
+bound nowhere visible (not a builtin) brings in the statements that can bind names unseen
+(``from x import *``, ``exec``, ``%run``, ``globals()[...] = ...``): then the scan flags them.
 
 A static slice cannot see everything a function reaches (``operator.attrgetter(name)(rl)``);
 the call-time tripwire of :mod:`._collect` covers the rest, and :mod:`.forbid` marks the
 constructs that hide what code runs (``exec``, ``run_cell``, ...) as unverifiable.
 """
 import ast
+import builtins
 from dataclasses import dataclass
+
+KNOWN = set(dir(builtins)) | {"In", "Out", "get_ipython", "display", "exit", "quit", "_", "__",
+                              "___", "__name__", "__file__", "__builtins__"}
+"""Names that need no binding in the cells: builtins and what IPython provides."""
+
+INVISIBLE = {"exec", "eval", "globals", "vars", "locals", "setattr", "__import__",
+             "run_cell", "run_line_magic", "run_cell_magic", "push", "ex", "execfile"}
+"""Calls that can bind a global without an assignment the scan sees (``%run x.py``,
+``globals()[name] = ...``, ``get_ipython().push(...)``)."""
 
 
 @dataclass(frozen=True)
@@ -204,6 +216,20 @@ def _live(touched, bound, name, end):
     return found
 
 
+def _binds_invisibly(node):
+    """Can the statement bind globals that no assignment shows (``from x import *``,
+    ``exec``, ``%run``, ``globals()[...] = ...``)?"""
+    for sub in _outside_functions(node):
+        if isinstance(sub, ast.ImportFrom) and any(a.name == "*" for a in sub.names):
+            return True
+        if isinstance(sub, ast.Call):
+            f = sub.func
+            name = f.id if isinstance(f, ast.Name) else f.attr if isinstance(f, ast.Attribute) else ""
+            if name in INVISIBLE:
+                return True
+    return False
+
+
 def answer_root(answer_expr):
     """The global name an answer expression starts from (``ns.f`` -> ``ns``)."""
     return answer_expr.split(".", 1)[0].strip()
@@ -229,7 +255,10 @@ def scope(stmts, answer_expr):
     bound = [_bound_here(s.node) for s in stmts]
     while todo:
         name, before = todo.pop()
-        for i in _live(touched, bound, name, before):
+        live = _live(touched, bound, name, before)
+        if not live and name not in KNOWN:   # bound where the scan cannot see: take those
+            live = [i for i in range(before) if _binds_invisibly(stmts[i].node)]
+        for i in live:
             if i not in chosen:
                 chosen.add(i)
                 eager, deferred = _reads(stmts[i].node)
