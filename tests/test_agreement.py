@@ -153,13 +153,13 @@ def graded(tmp_path_factory):
             graded_parts = {p.stem: json.loads(p.read_text())["result"]
                             for p in (folder.parent / "out" / ".grades").glob("*.json")}
             lines = {s: checks[(name, s)].result() for s in subs}
-            results[name] = (exercise, lines, graded_parts)
+            results[name] = (exercise, lines, graded_parts, subs)
     return results
 
 
 @pytest.mark.parametrize("name", SETS)
 def test_self_check_and_grader_agree(graded, name):
-    exercise, lines, results = graded[name]
+    exercise, lines, results, _ = graded[name]
     assert set(lines) == set(results)
     disagreements = []
     for student, result in sorted(results.items()):
@@ -176,8 +176,13 @@ def test_self_check_and_grader_agree(graded, name):
 @pytest.mark.parametrize("name", SETS)
 def test_corpus_verdicts(graded, name):
     """The corpus means what it says: solutions full, blank zero, tricks and slow named."""
-    exercise, lines, results = graded[name]
+    exercise, lines, results, subs = graded[name]
     fn_part = _function_part(exercise)
+    solved = subs["solution"][fn_part.id]
+    for student, answers in subs.items():   # 8.1: library calls in value parts cost nothing
+        if answers and answers[fn_part.id] == solved:
+            got = results[student]["parts"][fn_part.id]
+            assert got["points"] == got["max"], (student, got)
     assert results["solution"]["total"] == results["solution"]["max"]
     assert results["blank"]["total"] == 0
     assert results["tricks"]["parts"][fn_part.id]["mistake"] == "forbidden"
