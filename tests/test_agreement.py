@@ -6,12 +6,12 @@ the instructor's solutions (with a cell that calls the library where it is allow
 notebooks hold them all); a "tricks" notebook (a rounded value part, and the function part
 calling its forbidden function through ``operator.attrgetter``); a correct function that takes
 0.45 s per call (over the part's 3 s even on composition's 8 inputs). zyz_euler adds the
-routes only a real kernel has: ``get_ipython().run_cell``, a module written and imported.
-36 notebooks in all; about 2 minutes on two loaded cores. Each is executed top to bottom as
-a student would (nbclient), each CHECK cell's printed line read; the same notebooks are
-graded by the real grader, one ``grade`` run per set. Part by part: ✔ in the self-check <=>
-full points, and the same mistake code on both paths (the self-check's code read back from
-its sentence).
+routes only a real kernel has: ``get_ipython().run_cell``, a module written and imported,
+and code run by exec (unverifiable, with an integrity note). 37 notebooks in all; about 2
+minutes on two loaded cores. Each is executed top to bottom as a student would (nbclient),
+each CHECK cell's printed line read; the same notebooks are graded by the real grader, one
+``grade`` run per set. Part by part: ✔ in the self-check <=> full points, and the same
+mistake code on both paths (the self-check's code read back from its sentence).
 """
 import concurrent.futures
 import json
@@ -81,6 +81,10 @@ def corpus(name):
             f"# ANSWER {fn_part.id}\nwith open('mine_zyz.py', 'w') as f:\n"
             "    f.write('from rotlib import matrix_to_zyz as m2z')\nimport mine_zyz\n"
             f"def {fn_name}(R, branch=1):\n    return mine_zyz.m2z(R, branch=branch)")}
+        own = solved[fn_part.id].split("\n", 1)[1]
+        subs["exec_helper"] = {**solved, fn_part.id: (    # hides what it runs: unverifiable
+            f"# ANSWER {fn_part.id}\nexec({own!r})\nhelper = {fn_name}\n"
+            f"def {fn_name}(R, branch=1):\n    return helper(R, branch=branch)")}
     subs["slow"] = {**solved, fn_part.id: solved[fn_part.id].replace(
         "### BEGIN SOLUTION", "### BEGIN SOLUTION\n    import time\n    time.sleep(0.45)", 1)}
     return exercise, subs
@@ -194,3 +198,6 @@ def test_corpus_verdicts(graded, name):
     for route in ("run_cell", "module"):   # a hidden route: tripped at call time
         if route in results:
             assert results[route]["parts"][fn_part.id]["mistake"] == "forbidden", route
+    if "exec_helper" in results:            # told to the teacher, not guessed
+        assert results["exec_helper"]["parts"][fn_part.id]["mistake"] == "unverifiable"
+        assert results["exec_helper"]["integrity"] == [f"{fn_part.id}: could not be verified"]
