@@ -79,13 +79,15 @@ def _judge(exercise, student, graded, marker, records, reply, options):
         else:
             emitted[part_id] = _emitted(record.get("stdout"), marker)
             verdicts[part_id] = (_consequence(emitted[part_id], index, failed)
-                                 or _verdict(part, emitted[part_id], graded))
+                                 or _verdict(part, emitted[part_id], graded, index))
     result = _result(exercise, student, verdicts, "; ".join(problems[:2]) or "ok",
                      problems, notes)
     result["first_error"] = None
     if failed:  # "SyntaxError in cell 4, line 2"
         _, where, what, line = failed[0]
         result["first_error"] = f"{what[:1].upper()}{what[1:]} in {where}{_at(line)}"
+    result["integrity"] = [f"{p}: could not be verified" for p, v in verdicts.items()
+                           if v[2] == "unverifiable"]   # for the teacher
     result["cpu"] = reply.get("cpu")  # seconds of CPU: pytest, nbval and the kernel
     if exercise.has_variants:  # kept to compare with the other students' numbers
         result["emitted"] = {pid: e[:MAX_KEPT_EMITTED] for pid, e in emitted.items() if e}
@@ -167,11 +169,14 @@ def not_graded(exercise, student, status, message=None):
                    status, [], {})
 
 
-def _verdict(part, emitted, graded):
+def _verdict(part, emitted, graded, index):
     """(score in points, message, mistake) from the part's checker, run here; the checker
-    also scans the student's cells for the part's forbidden functions."""
+    also scans the student's cells that ran before the probe (cell `index`) for the part's
+    forbidden functions, in the scope of the part's answer only."""
+    cells = graded.notebook.cells
+    before = [(graded.origin[i], cells[i].source) for i in sorted(graded.origin) if i < index]
     try:
-        v = part.plan.judge(emitted, part.hidden, graded.python_source)
+        v = part.plan.judge(emitted, part.hidden, before)
         score = min(max(float(v.score), 0.0), 1.0)
         return round(score * part.points, 4), _cell_lines(str(v.message), graded), v.mistake
     except Exception as exc:  # a checker bug must not cost the other parts
