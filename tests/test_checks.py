@@ -58,11 +58,15 @@ def probe(ns, part):
     return plan.judge(lines[0][len(MARKER):], part.hidden_source), lines[0]
 
 
-def self_check(ns, part):
-    """What the CHECK cell prints in the student's kernel."""
+def self_check(ns, part, tag="check"):
+    """What the CHECK cell prints in the student's kernel (its text in ``linecache``, as
+    IPython keeps a cell's)."""
+    source = part if isinstance(part, str) else part.check_source
+    name = f"<{tag}-{abs(hash(source))}>"
+    linecache.cache[name] = (len(source), None, source.splitlines(True), name)
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
-        exec(part.check_source, ns)
+        exec(compile(source, name, "exec"), ns)
     return out.getvalue().strip()
 
 

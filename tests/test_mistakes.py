@@ -30,90 +30,167 @@ def my_zyz_up(R):
         return np.array([0.0, 0.0 if R[2, 2] > 0 else pi, np.arctan2(R[1, 0], R[1, 1])])
     return np.array([np.arctan2(R[1, 2], R[0, 2]), np.arccos(R[2, 2]), np.arctan2(R[2, 1], -R[2, 0])])'''
 
-NAIVE_RPY = '''def my_matrix_to_rpy(R):
-    return np.array([np.arctan2(R[1, 0], R[0, 0]), np.arcsin(-R[2, 0]), np.arctan2(R[2, 1], R[2, 2])])'''
+NAIVE_RPY = """def my_matrix_to_rpy(R):
+    return np.array([np.arctan2(R[1, 0], R[0, 0]), np.arcsin(-R[2, 0]), np.arctan2(R[2, 1], R[2, 2])])"""
 
-NAIVE_AXIS_ANGLE = '''def my_matrix_to_axis_angle(R):
+NAIVE_AXIS_ANGLE = """def my_matrix_to_axis_angle(R):
     theta = np.arccos((np.trace(R) - 1) / 2)
     w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    return w / (2 * np.sin(theta)), theta'''
+    return w / (2 * np.sin(theta)), theta"""
 
-RAISING_RPY = '''def my_matrix_to_rpy(R):
+LOOSE_ZYZ = '''def my_matrix_to_zyz(R, branch=1):
+    """The text's formulas with a loose singular threshold."""
+    s = np.hypot(R[0, 2], R[1, 2])
+    if s < 1e-6:
+        theta = 0.0 if R[2, 2] > 0 else branch * pi
+        return np.array([0.0, theta, np.arctan2(R[1, 0], R[1, 1])])
+    return np.array([np.arctan2(branch * R[1, 2], branch * R[0, 2]), np.arctan2(branch * s, R[2, 2]),
+                     np.arctan2(branch * R[2, 1], -branch * R[2, 0])])'''
+
+RAISING_RPY = """def my_matrix_to_rpy(R):
     c = np.hypot(R[0, 0], R[1, 0])
     if c == 0:
         raise ZeroDivisionError("cos(theta) = 0")
-    return np.array([np.arctan2(R[1, 0], R[0, 0]), np.arctan2(-R[2, 0], c), np.arctan2(R[2, 1], R[2, 2])])'''
+    return np.array([np.arctan2(R[1, 0], R[0, 0]), np.arctan2(-R[2, 0], c), np.arctan2(R[2, 1], R[2, 2])])"""
+
+# The text's general formulas typed in the student's cell (the library's inverses are
+# forbidden in these parts).
+ZYZ = """def zyz(r, b=1):
+    theta = np.arctan2(b * np.sqrt(1 - r[2, 2]**2), r[2, 2])
+    return np.array([np.arctan2(b * r[1, 2], b * r[0, 2]), theta, np.arctan2(b * r[2, 1], -b * r[2, 0])])
+"""
+RPY = ("r = R_b\nrpy = np.array([np.arctan2(r[1, 0], r[0, 0]), "
+       "np.arctan2(-r[2, 0], np.hypot(r[0, 0], r[1, 0])), np.arctan2(r[2, 1], r[2, 2])])\n")
+SKEW = "K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])\n"
+RAW_K = "k = np.array([1.0, 2.0, 2.0])\n" + SKEW
+UNIT_K = "k = np.array([1.0, 2.0, 2.0]) / 3\n" + SKEW
+W_C = "w = np.array([R_c[2, 1] - R_c[1, 2], R_c[0, 2] - R_c[2, 0], R_c[1, 0] - R_c[0, 1]])\n"
+DEG = "d = np.radians\n"
+FIXED = "rl.rotx(-30, degrees=True) @ rl.roty(45, degrees=True) @ rl.rotz(120, degrees=True)"
+COMPOSE_LOOP = ("def my_compose(steps):\n    R = np.eye(3)\n    for a, t, f in steps:\n"
+                "        S = {'x': rl.rotx, 'y': rl.roty, 'z': rl.rotz}[a](%s)\n"
+                "        R = %s\n    return R")
 
 # (set, part, wrong answer code, mistake code, words the message must contain)
 MISTAKES = [
     ("composition", "compose_fixed",
      "R_fixed = rl.rotz(120, degrees=True) @ rl.roty(45, degrees=True) @ rl.rotx(-30, degrees=True)",
-     "pre_post_swapped", ["post-multiplied", "fixed axis needs pre-multiplication"]),
+     "pre_post_swapped", ["post-multiplied every rotation about a fixed axis",
+                          "needs pre-multiplication"]),
     ("composition", "compose_current",
      "R_current = rl.rotx(-30, degrees=True) @ rl.roty(45, degrees=True) @ rl.rotz(120, degrees=True)",
-     "pre_post_swapped", ["pre-multiplied", "current axis needs post-multiplication"]),
+     "pre_post_swapped", ["pre-multiplied every rotation about a current axis",
+                          "needs post-multiplication"]),
     ("composition", "compose_mixed",
-     "d = np.radians\nR_mixed = rl.rotx(d(30)) @ rl.rotz(d(45)) @ rl.rotz(d(60)) @ rl.roty(d(-20)) @ rl.rotx(d(90))",
-     "pre_post_swapped", ["post-multiplied"]),
+     DEG + "R_mixed = rl.rotx(d(30)) @ rl.rotz(d(45)) @ rl.rotz(d(60)) @ rl.roty(d(-20)) @ rl.rotx(d(90))",
+     "pre_post_swapped", ["post-multiplied the rotations of steps 3 and 5 about a fixed axis"]),
+    ("composition", "compose_mixed",     # one fixed step (the 3rd) post-multiplied
+     DEG + "R_mixed = rl.rotx(d(90)) @ rl.rotx(d(30)) @ rl.rotz(d(45)) @ rl.rotz(d(60)) @ rl.roty(d(-20))",
+     "pre_post_swapped", ["post-multiplied the rotation of step 3 about a fixed axis"]),
+    ("composition", "compose_mixed",     # one current step (the 4th) pre-multiplied
+     DEG + "R_mixed = rl.rotx(d(90)) @ rl.roty(d(-20)) @ rl.rotz(d(60)) @ rl.rotx(d(30)) @ rl.rotz(d(45))",
+     "pre_post_swapped", ["pre-multiplied the rotation of step 4 about a current axis"]),
+    ("composition", "my_compose", COMPOSE_LOOP % ("t", "R @ S if f == 'fixed' else S @ R"),
+     "pre_post_swapped", ["multiplied every rotation about a"]),
     ("composition", "my_compose",
-     "def my_compose(steps):\n    R = np.eye(3)\n    for a, t, f in steps:\n"
-     "        S = {'x': rl.rotx, 'y': rl.roty, 'z': rl.rotz}[a](t)\n"
-     "        R = R @ S if f == 'fixed' else S @ R\n    return R",
-     "pre_post_swapped", ["multiplied where a rotation about a"]),
-    ("composition", "undo", "R_undo = R_fixed", "transpose", ["inverse", "R^T was asked"]),
+     COMPOSE_LOOP % ("t, degrees=True", "S @ R if f == 'fixed' else R @ S"),
+     "radians_as_degrees", ["reads the angles as degrees, but they are radians"]),
+    ("composition", "undo", "R_undo = R_fixed", "not_inverted",
+     ["the rotation itself, not its inverse"]),
     ("composition", "compose_fixed", "R_fixed = rl.rotx(-30) @ rl.roty(45) @ rl.rotz(120)",
      "degrees_for_radians", ["degrees where radians"]),
-    ("composition", "angle_between",
-     "angle_between = np.arccos((np.trace(R_current.T @ R_fixed) - 1) / 2)",
-     "radians_for_degrees", ["radians where degrees"]),
-    ("zyz_euler", "angles_up", ZYZ_UP_SWAPPED, "atan2_swapped", ["Atan2(x, y)", "arctan2(y, x)"]),
-    ("zyz_euler", "angles_up", "angles_up = rl.matrix_to_zyz(R_a, branch=-1)", "other_branch",
-     ["other branch", "[0, pi]"]),
-    ("zyz_euler", "angles_down", "angles_down = rl.matrix_to_zyz(R_a)", "other_branch",
-     ["other branch", "[-pi, 0]"]),
-    ("zyz_euler", "angles_up", "angles_up = rl.matrix_to_zyz(R_a, degrees=True)",
+    ("composition", "compose_fixed", f"R_fixed = np.round({FIXED}, 4)", "rounded",
+     ["about 3 decimals", "not numbers copied from a printout"]),
+    ("composition", "similarity", "R_in_1 = R_fixed @ rl.rotz(50, degrees=True) @ R_fixed.T",
+     "similarity_wrong", ["the inverse is on the wrong side", "not R expressed in frame 1"]),
+    ("composition", "similarity", "R_in_1 = R_fixed @ rl.rotz(50, degrees=True) @ R_fixed",
+     "similarity_wrong", ["the text's misprint"]),
+    ("composition", "similarity", "R_in_1 = rl.rotz(50, degrees=True) @ R_fixed",
+     "similarity_wrong", ["the frame reached after both rotations"]),
+    ("composition", "similarity", "R_in_1 = rl.rotz(50, degrees=True)",
+     "similarity_wrong", ["R itself, written in frame 0"]),
+    ("composition", "similarity", "R_in_1 = R_fixed.T @ rl.rotz(50) @ R_fixed",
      "degrees_for_radians", ["degrees where radians"]),
-    ("zyz_euler", "angles_up_deg", "angles_up_deg = rl.matrix_to_zyz(R_a)",
+    ("zyz_euler", "forward",
+     "R_forward = rl.rotz(0.4, degrees=True) @ rl.roty(1.1, degrees=True) @ rl.rotz(-2.3, degrees=True)",
+     "radians_as_degrees", ["reads the angles as degrees, but they are radians"]),
+    ("zyz_euler", "angles_up", ZYZ_UP_SWAPPED, "atan2_swapped", ["Atan2(x, y)", "arctan2(y, x)"]),
+    ("zyz_euler", "angles_up", ZYZ + "angles_up = zyz(R_a, -1)", "other_branch",
+     ["other branch", "[0, pi]"]),
+    ("zyz_euler", "angles_down", ZYZ + "angles_down = zyz(R_a)", "other_branch",
+     ["other branch", "[-pi, 0]"]),
+    ("zyz_euler", "angles_down", ZYZ + "angles_down = zyz(R_a) * [1, -1, 1]", "branch_theta_only",
+     ["theta alone", "phi and psi change too"]),
+    ("zyz_euler", "angles_up", ZYZ + "angles_up = np.degrees(zyz(R_a))",
+     "degrees_for_radians", ["degrees where radians"]),
+    ("zyz_euler", "angles_up_deg", "angles_up_deg = angles_up",
      "radians_for_degrees", ["radians where degrees"]),
-    ("zyz_euler", "angles_up", "angles_up = rl.matrix_to_zyz(R_a.T)", "transpose", ["R^T"]),
-    ("zyz_euler", "angles_up", "angles_up = rl.matrix_to_zyz(R_a)[::-1]", "phi_psi_swapped",
+    ("zyz_euler", "angles_up_deg", "angles_up_deg = np.round(np.degrees(angles_up), 2)",
+     "rounded", ["about 3 decimals"]),
+    ("zyz_euler", "angles_up", ZYZ + "angles_up = zyz(R_a.T)", "transpose", ["R^T"]),
+    ("zyz_euler", "angles_up", ZYZ + "angles_up = zyz(R_a)[::-1]", "phi_psi_swapped",
      ["swapped phi and psi"]),
     ("zyz_euler", "angles_s", "angles_s = (0.0, pi, np.arccos(R_s[2, 0] / np.sin(0.0)))",
      "singular_unhandled", ["singular case", "theta = 0 or pi"]),
-    ("zyz_euler", "my_zyz", NAIVE_ZYZ, "singular_unhandled", ["singular case", "r13 = r23 = 0"]),
-    ("zyz_euler", "my_zyz", ZYZ_NO_BRANCH, "other_branch", ["other branch"]),
+    ("zyz_euler", "angles_s", ZYZ + "angles_s = zyz(R_s)",      # the text's general formulas
+     "singular_unhandled", ["singular case"]),
+    ("zyz_euler", "angles_s", "angles_s = (0.0, pi, np.arctan2(-R_s[0, 1], -R_s[0, 0]))",
+     "sign_error", ["at theta = pi only phi - psi is determined", "wrong sign"]),
+    ("zyz_euler", "my_zyz", NAIVE_ZYZ, "singular_unhandled",
+     ["singular case", "r13 = r23 = 0", "failing: theta = 0; theta = pi"]),
+    ("zyz_euler", "my_zyz", LOOSE_ZYZ, "inaccurate",
+     ["not accurate enough", "failing: near-singular, about 1e-8 from theta = 0"]),
+    ("zyz_euler", "my_zyz", ZYZ_NO_BRANCH, "other_branch",
+     ["other branch", "failing: a general rotation on branch -1"]),
     ("rpy", "forward", "R_rpy = rl.rotz(0.3) @ rl.roty(-0.8) @ rl.rotx(1.9)", "roll_yaw_swapped",
      ["swapped roll and yaw"]),
     ("rpy", "forward", "R_rpy = rl.rotx(0.3) @ rl.roty(-0.8) @ rl.rotz(1.9)", "pre_post_swapped",
      ["post-multiplied"]),
-    ("rpy", "angles", "rpy_b = rl.matrix_to_rpy(R_b)[::-1]", "roll_yaw_swapped",
-     ["swapped roll and yaw"]),
-    ("rpy", "angles_deg", "rpy_b_deg = rl.matrix_to_rpy(R_b)", "radians_for_degrees",
-     ["radians where degrees"]),
+    ("rpy", "angles", RPY + "rpy_b = rpy[::-1]", "roll_yaw_swapped", ["swapped roll and yaw"]),
+    ("rpy", "angles", RPY + "rpy_b = rpy * [1, -1, 1]", "sign_error",
+     ["the pitch theta has the wrong sign"]),
+    ("rpy", "angles_deg", "rpy_b_deg = rpy_b", "radians_for_degrees", ["radians where degrees"]),
     ("rpy", "angles",
      "r = R_b\nrpy_b = (np.arctan2(r[0, 0], r[1, 0]), np.arctan2(np.hypot(r[0, 0], r[1, 0]), -r[2, 0]), np.arctan2(r[2, 2], r[2, 1]))",
      "atan2_swapped", ["Atan2"]),
     ("rpy", "gimbal", "rpy_g = (np.arctan2(0.0, 0.0) / 0.0, -pi / 2, 0.0)", "singular_unhandled",
      ["singular case", "+-pi/2"]),
+    ("rpy", "gimbal", RPY.replace("R_b", "R_g") + "rpy_g = rpy",   # the text's general formulas
+     "singular_unhandled", ["singular case"]),
+    ("rpy", "gimbal", "rpy_g = (0.0, pi / 2, np.arctan2(-R_g[0, 1], R_g[1, 1]))", "sign_error",
+     ["the pitch theta has the wrong sign"]),
     ("rpy", "my_rpy", NAIVE_RPY, "singular_unhandled", ["singular case", "r11 = r21 = 0"]),
-    ("rpy", "my_rpy", RAISING_RPY, "singular_unhandled", ["singular case"]),
+    ("rpy", "my_rpy", RAISING_RPY, "singular_unhandled",
+     ["singular case", "failing: pitch theta = pi/2"]),
     ("axis_angle", "forward",
-     "k = np.array([1.0, 2.0, 2.0])\nK = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])\n"
-     "R_k = np.cos(1.3) * np.eye(3) + np.sin(1.3) * K + (1 - np.cos(1.3)) * np.outer(k, k)",
+     RAW_K + "R_k = np.cos(1.3) * np.eye(3) + np.sin(1.3) * K + (1 - np.cos(1.3)) * np.outer(k, k)",
      "axis_not_normalized", ["without normalizing"]),
-    ("axis_angle", "forward", "R_k = rl.axis_angle_to_matrix([1, 2, 2], -1.3)", "transpose",
-     ["inverse"]),
+    ("axis_angle", "forward",          # Rodrigues' form with the raw axis
+     RAW_K + "R_k = np.eye(3) + np.sin(1.3) * K + (1 - np.cos(1.3)) * K @ K",
+     "axis_not_normalized", ["without normalizing"]),
+    ("axis_angle", "forward", UNIT_K + "R_k = np.eye(3) + np.sin(-1.3) * K + (1 - np.cos(-1.3)) * K @ K",
+     "transpose", ["inverse"]),
+    ("axis_angle", "forward",
+     UNIT_K + "t = np.radians(1.3)\nR_k = np.eye(3) + np.sin(t) * K + (1 - np.cos(t)) * K @ K",
+     "radians_as_degrees", ["reads the angles as degrees"]),
+    ("axis_angle", "forward", "R_k = rl.rotx(1.3)", "wrong", ["I + sin(theta) K", "unit axis"]),
     ("axis_angle", "angle", "theta_c = np.degrees(np.arccos((np.trace(R_c) - 1) / 2))",
      "degrees_for_radians", ["degrees where radians"]),
-    ("axis_angle", "axis_angle", "k, t = rl.matrix_to_axis_angle(R_c)\nkt_c = (-k, t)", "transpose",
+    ("axis_angle", "angle", "theta_c = round(float(np.arccos((np.trace(R_c) - 1) / 2)), 3)",
+     "rounded", ["about 3 decimals"]),
+    ("axis_angle", "axis_angle", W_C + "kt_c = (-w / (2 * np.sin(theta_c)), theta_c)", "transpose",
      ["(k, -theta)"]),
-    ("axis_angle", "axis_angle", "k, t = rl.matrix_to_axis_angle(R_c)\nkt_c = (3 * k, t)",
-     "axis_not_unit", ["not a unit vector"]),
+    ("axis_angle", "axis_angle", W_C + "kt_c = (w / 2, theta_c)", "axis_not_unit",
+     ["not a unit vector"]),
+    ("axis_angle", "axis_angle",
+     W_C + "kt_c = (np.round(w / (2 * np.sin(theta_c)), 4), round(float(theta_c), 4))",
+     "rounded", ["about 3 decimals"]),
     ("axis_angle", "at_pi",
      "t = np.arccos((np.trace(R_pi) - 1) / 2)\n"
      "kt_pi = (np.array([R_pi[2, 1] - R_pi[1, 2], R_pi[0, 2] - R_pi[2, 0], R_pi[1, 0] - R_pi[0, 1]]) / (2 * np.sin(t)), t)",
      "singular_unhandled", ["singular case"]),
-    ("axis_angle", "my_axis_angle", NAIVE_AXIS_ANGLE, "singular_unhandled", ["singular case"]),
+    ("axis_angle", "my_axis_angle", NAIVE_AXIS_ANGLE, "singular_unhandled",
+     ["singular case", "failing: theta = 0; theta = pi"]),
     ("capstone", "my_is_rotation",
      "def my_is_rotation(M):\n    return bool(np.allclose(M.T @ M, np.eye(3)))",
      "det_not_checked", ["reflections"]),
@@ -124,6 +201,8 @@ MISTAKES = [
      "def my_is_rotation(M):\n    return bool(abs(np.linalg.det(M) - 1) < 1e-9)",
      "orthonormality_not_checked", ["not orthonormal"]),
     ("capstone", "nearest", "R_near = M_noisy", "not_a_rotation", ["not a rotation"]),
+    ("capstone", "nearest", "R_near = np.round(rl.nearest_rotation(M_noisy), 4)", "rounded",
+     ["about 3 decimals"]),
     ("capstone", "nearest", "R_near = rl.rotx(0.4) @ rl.roty(1.0)", "not_nearest",
      ["not the one closest"]),
     ("capstone", "relative",
@@ -132,6 +211,20 @@ MISTAKES = [
     ("capstone", "zyz_tool",
      "zyz_tool = rl.matrix_to_zyz(rl.rotx(40, degrees=True) @ rl.rotz(25, degrees=True) @ rl.rotz(-70, degrees=True))",
      "wrong", ["not the right answer"]),
+]
+
+# (set, part, wrong answer code, words the message must NOT contain): diagnoses that were wrong
+NOT_SAID = [
+    ("composition", "undo", "R_undo = R_fixed", ["is the inverse rotation", "R^T was asked"]),
+    ("zyz_euler", "angles_s", "angles_s = (0.0, pi, np.arctan2(-R_s[0, 1], -R_s[0, 0]))",
+     ["swapped"]),
+    ("rpy", "gimbal", "rpy_g = (0.0, pi / 2, np.arctan2(-R_g[0, 1], R_g[1, 1]))",
+     ["fails in the singular case"]),
+    ("axis_angle", "forward", RAW_K + "R_k = np.eye(3) + np.sin(1.3) * K + (1 - np.cos(1.3)) * K @ K",
+     ["typo"]),
+    ("axis_angle", "forward", "R_k = rl.rotx(1.3)", ["factor by factor"]),
+    ("composition", "compose_fixed", f"R_fixed = np.round({FIXED}, 4)", ["not a rotation", "typo"]),
+    ("zyz_euler", "angles_up_deg", "angles_up_deg = np.round(np.degrees(angles_up), 2)", ["trace"]),
 ]
 
 
@@ -207,3 +300,15 @@ def test_forbidden_function_is_reported(name, part_id, code, found):
     ns = run_cells(student_cells(exercise.notebook, {part_id: code}), tag=f"forbid-{part_id}")
     printed = self_check(ns, part)                                        # self-check path
     assert "not to call" in printed and found in printed, printed
+
+
+@pytest.mark.parametrize("name, part_id, code, absent", NOT_SAID,
+                         ids=[f"{m[0]}-{m[1]}-{i}" for i, m in enumerate(NOT_SAID)])
+def test_wrong_diagnoses_are_gone(name, part_id, code, absent):
+    part = SETS[name].part(part_id)
+    ns = run_cells(student_cells(SETS[name].notebook, {part_id: code}), tag=f"not-said-{part_id}")
+    verdict, _ = probe(ns, part)
+    printed = self_check(ns, part)
+    assert verdict.score < 1 and printed.startswith("✘")
+    for words in absent:
+        assert words not in verdict.message and words not in printed, (words, verdict.message)

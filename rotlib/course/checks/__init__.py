@@ -44,6 +44,9 @@ from .matrices import (diagnose_compose_function as check_compose_function,
                        diagnose_matrix as check_matrix,
                        diagnose_nearest_rotation as check_nearest_rotation)
 from .plan import CheckPlan, plan_check
+from . import hints
+
+hints.install()   # in a notebook: a hint under a NameError (cells run out of order)
 
 __all__ = ["check_angles", "check_axis_angle", "check_compose_function", "check_determinant",
            "check_inverse_function", "check_is_rotation_function", "check_matrix",

@@ -12,6 +12,11 @@ MATRIX_TOL = 1e-6
 float arithmetic (and 4-digit constants typed by hand fail, on purpose), tight enough that
 every classic mistake (a wrong sign, a swapped factor, 1 degree off) is far outside it."""
 
+ROUNDED_TOL = 2e-3
+"""Up to this entry-wise difference (and beyond ``MATRIX_TOL``) an answer is called rounded:
+numbers copied from a 4-digit printout, or angles rounded to 0.01 degree, land within it; a
+classic mistake (a sign, a swapped factor, 1 degree off) is far outside it."""
+
 SIGN_TOL = 1e-9
 """Slack on the sign of sin(theta) / cos(theta) when a branch is asked."""
 
@@ -58,8 +63,27 @@ MISTAKES = {
                          "the CURRENT axis post-multiplies (R = R R_new)."),
     "transpose": ("Your answer is the inverse rotation (the transpose): {detail}.",
                   "R^T undoes R; check which of the two the question asks for."),
+    "not_inverted": ("Your answer is the rotation itself, not its inverse.",
+                     "the rotation that undoes R is its inverse, the transpose R^T."),
+    "rounded": ("Your answer agrees with the right one to about 3 decimals only: it looks "
+                "rounded.", "use the exact values (the variables, np.pi, full-precision "
+                            "results), not numbers copied from a printout."),
+    "inaccurate": ("Your function is not accurate enough: the round trip (the forward map of "
+                   "your answer against R) is off by {detail}, more than 1e-10.",
+                   "near a singular case arccos or arcsin of an entry close to +-1, and a loose "
+                   "singular threshold, lose digits: take each angle from Atan2 of a sine and a "
+                   "cosine, and treat as singular only what is zero to rounding."),
+    "sign_error": ("Your angles have a sign error: {detail}.",
+                   "compare the sign of each entry you use with the matrix of the convention "
+                   "(the text's Atan2(x, y) is numpy's arctan2(y, x))."),
+    "branch_theta_only": ("You changed theta alone to reach the other branch: there phi and "
+                          "psi change too.",
+                          "on the other branch redo the Atan2 of phi and of psi with the "
+                          "signs that branch gives (each moves by pi)."),
     "degrees_for_radians": ("Your answer is in degrees where radians were asked ({detail}).",
                             "use np.radians / np.deg2rad, or pass degrees=True where allowed."),
+    "radians_as_degrees": ("Your matrix reads the angles as degrees, but they are radians.",
+                           "pass degrees=True only with angles in degrees."),
     "radians_for_degrees": ("Your answer is in radians where degrees were asked.",
                             "convert with np.degrees."),
     "atan2_swapped": ("Your angles look like Atan2 with its arguments swapped: the text's "
@@ -78,6 +102,9 @@ MISTAKES = {
     "axis_not_unit": ("Your axis k is not a unit vector.", "divide k by its norm."),
     "axis_not_normalized": ("Your matrix uses the axis without normalizing it first.",
                             "the formula for R_k,theta assumes |k| = 1: use k / |k|."),
+    "similarity_wrong": ("Your matrix is {detail}, not R expressed in frame 1.",
+                         "in frame-1 coordinates a rotation R about a fixed axis is "
+                         "(R_1^0)^T R R_1^0, the inverse first (lesson 01, section 2)."),
     "not_nearest": ("Your matrix is a rotation, but not the one closest to M.",
                     "the closest rotation comes from the SVD M = U S V^T: U V^T "
                     "(with a sign fix if det < 0)."),

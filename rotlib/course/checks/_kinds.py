@@ -1,6 +1,9 @@
 """The two kinds of checker: a value part and a function part (tested on hidden inputs)."""
+import ast
 import inspect
+import linecache
 import math
+import sys
 from collections import Counter
 
 import numpy as np
@@ -8,6 +11,10 @@ import numpy as np
 from ._core import (Raised, Verdict, collect_and_judge, correct, decode, parse_emitted,
                     register, wrong)
 from .forbid import forbidden_uses
+
+UNSPECIFIC = {"wrong", "not_finite", "raised", "timeout", "not_evaluated", "singular_unhandled"}
+"""Case mistakes that say no more than "fails there": on singular inputs only, they are
+reported as ``singular_unhandled``."""
 
 NOT_EVALUATED = Verdict(0.0, "✘ Your answer could not be evaluated: nothing was reported "
                              "(did an earlier cell fail or hang?).", "not_evaluated")
@@ -53,6 +60,7 @@ class ValueChecker:
 
     def __call__(self, answer, **problem):
         """The self-check: print one feedback line, never raise."""
+        problem = problem_as_written(self.name, problem, sys._getframe(1))
         problem.pop("forbid", None)   # a value part's forbidden names are the grader's job
         _report(self, answer, problem)
 
@@ -63,16 +71,19 @@ class FunctionChecker(ValueChecker):
     ``diagnose_case(output, x, kwargs, **problem)`` judges one call; ``public_inputs(**problem)``
     are the self-check's inputs; ``call_kwargs(**problem)`` the keyword sets each input is
     called with (``handles_errors``: ``diagnose_case`` judges exceptions itself);
-    ``is_singular(x, **problem)`` marks the singular inputs, described by
-    ``singular_text(**problem)``; ``unpack``: call ``f(*x)``.
+    ``describe_case(x, kwargs, **problem)`` gives ``(text, category)``: the kind of input, named
+    in the feedback when a call on it fails ("theta = pi", with "on branch -1" if only that
+    call failed; never its values), and ``None``, ``"singular"`` or ``"near"`` (singular
+    cases are described by ``singular_text(**problem)``); ``unpack``: call ``f(*x)``.
     """
     is_function = True
 
-    def __init__(self, diagnose_case, public_inputs, is_singular, singular_text,
-                 call_kwargs=lambda **p: [{}], unpack=False, handles_errors=False, name=None):
+    def __init__(self, diagnose_case, public_inputs, singular_text=lambda **p: "",
+                 describe_case=lambda x, kw, **p: (None, None), call_kwargs=lambda **p: [{}],
+                 unpack=False, handles_errors=False, name=None):
         super().__init__(diagnose_case, name)
         self.handles_errors = handles_errors
-        self.public_inputs, self.is_singular = public_inputs, is_singular
+        self.public_inputs, self.describe_case = public_inputs, describe_case
         self.singular_text, self.call_kwargs, self.unpack = singular_text, call_kwargs, unpack
 
     def inputs(self, hidden_source, problem):
@@ -106,8 +117,9 @@ class FunctionChecker(ValueChecker):
         if all(out is None for out in outputs):
             return wrong("not_answered", "")
         verdicts = [self._case(out, x, kw, problem) for out, (x, kw) in zip(outputs, cases)]
-        singular = [self.is_singular(x, **problem) for x, _ in cases]
-        return self._aggregate(verdicts, singular, self.singular_text(**problem))
+        kinds = [self.describe_case(x, kw, **problem) for x, kw in cases]
+        calls = [_call_text(kw) for _, kw in cases]
+        return self._aggregate(verdicts, kinds, calls, self.singular_text(**problem))
 
     def _case(self, output, x, kw, problem):
         """The verdict on one call: an exception is a mistake of its own."""
@@ -116,24 +128,28 @@ class FunctionChecker(ValueChecker):
             return wrong("timeout") if timeout else wrong("raised", output.text)
         return self.diagnose(output, x, kw, **problem)
 
-    def _aggregate(self, verdicts, singular, singular_text):
-        """One verdict for all cases: score = fraction passed, the dominant mistake named."""
+    def _aggregate(self, verdicts, kinds, calls, singular_text):
+        """One verdict for all cases: score = fraction passed, the dominant mistake named, and
+        the kinds of the failing cases (never their values)."""
         n_ok = sum(v.score == 1.0 for v in verdicts)
-        score, head = n_ok / len(verdicts), f"{n_ok} of {len(verdicts)} test cases pass"
         if n_ok == len(verdicts):
             return correct(f"All {len(verdicts)} test cases pass"
-                           + (", singular ones included." if any(singular) else "."))
-        failed = [(v, s) for v, s in zip(verdicts, singular) if v.score < 1.0]
-        if all(s for _, s in failed) and n_ok:
+                           + (", singular ones included." if any(c for _, c in kinds) else "."))
+        failed = [(v, kind) for v, kind in zip(verdicts, kinds) if v.score < 1.0]
+        counts = Counter(v.mistake for v, _ in failed)
+        code = max(counts, key=lambda c: (counts[c] - 0.5 * (c == "wrong"), c))
+        verdict = next(v for v, _ in failed if v.mistake == code)
+        if n_ok and all(category for _, (_, category) in failed) and (code in UNSPECIFIC or any(
+                c == "singular" and v.mistake in UNSPECIFIC for v, (_, c) in failed)):
             verdict = wrong("singular_unhandled", singular_text)
-        else:
-            counts = Counter(v.mistake for v, _ in failed)
-            code = max(counts, key=lambda c: (counts[c] - 0.5 * (c == "wrong"), c))
-            verdict = next(v for v, _ in failed if v.mistake == code)
-        return Verdict(score, f"✘ {head}. {verdict.message[2:]}", verdict.mistake)
+        names = _failing_kinds(verdicts, kinds, calls)
+        head = f"{n_ok} of {len(verdicts)} test cases pass" + \
+            (f" (failing: {'; '.join(names)})" if names else "")
+        return Verdict(n_ok / len(verdicts), f"✘ {head}. {verdict.message[2:]}", verdict.mistake)
 
     def __call__(self, answer, **problem):
         """The self-check of a function: forbidden calls first, then the public inputs."""
+        problem = problem_as_written(self.name, problem, sys._getframe(1))
         forbid = problem.pop("forbid", None)
         used = forbidden_uses(function_sources(answer), forbid) if callable(answer) else []
         if used:   # line numbers would point into the scanned text, not the cell: drop them
@@ -141,6 +157,48 @@ class FunctionChecker(ValueChecker):
             print(wrong("forbidden", names).message)
             return
         _report(self, answer, problem)
+
+
+def _call_text(kw):
+    """How a call's keyword arguments read in the feedback: ``{"branch": -1}`` -> "branch -1"."""
+    return ", ".join(f"{k} {v}" for k, v in kw.items())
+
+
+def _failing_kinds(verdicts, kinds, calls):
+    """The kinds of the failing cases, in order, each with the calls that failed on it
+    unless all did: "theta = 0", "theta = pi on branch -1"."""
+    failing, tried = {}, {}
+    for v, (text, _), call in zip(verdicts, kinds, calls):
+        if text:
+            tried.setdefault(text, set()).add(call)
+            if v.score < 1.0:
+                failing.setdefault(text, []).append(call)
+    return [text if set(bad) == tried[text] or not any(bad) else
+            f"{text} on {' and '.join(dict.fromkeys(bad))}" for text, bad in failing.items()]
+
+
+def problem_as_written(name, problem, frame):
+    """The problem data of a CHECK call evaluated again from the cell's own text, with the
+    checker's ``np``, ``rl`` and ``pi`` as the grader does, so that a student's scratch
+    ``pi = 3.14`` cannot change the problem. ``frame`` is the caller's; a keyword keeps the
+    value passed when the text is not at hand (a call from a script) or is not plain data."""
+    from .plan import _safe_source, called_name, evaluate_data
+    source = "".join(linecache.getlines(frame.f_code.co_filename))
+    try:
+        calls = [node for node in ast.walk(ast.parse(source)) if isinstance(node, ast.Call)
+                 and called_name(node) == name and node.lineno <= frame.f_lineno <= node.end_lineno]
+    except (SyntaxError, ValueError):
+        return problem
+    if len(calls) != 1:
+        return problem
+    written = dict(problem)
+    for keyword in calls[0].keywords:
+        if keyword.arg in problem:
+            try:
+                written[keyword.arg] = evaluate_data(_safe_source(keyword.value, source))
+            except Exception:   # not plain problem data: keep what the notebook passed
+                pass
+    return written
 
 
 def _report(checker, answer, problem):

@@ -3,7 +3,9 @@
 Every answer is checked through the forward map (angles -> matrix, compared with R), so every
 valid solution passes: any Euler solution in the singular case, angles 2 pi apart, (k, theta)
 or (-k, -theta). The mistakes are recognised the same way: the answer would be right *if* it
-were read in degrees, reversed, transposed, or with Atan2's arguments swapped.
+were read in degrees, reversed, transposed, with Atan2's arguments swapped or a sign flipped.
+An inverse *function* is held to more: the round trip through the forward map must agree with
+R to ``ROUND_TRIP_TOL``, near-singular inputs included.
 """
 import itertools
 import math
@@ -12,7 +14,7 @@ import numpy as np
 
 import rotlib as rl
 
-from ._core import SIGN_TOL, as_array, close, correct, wrap, wrong, Raised
+from ._core import ROUNDED_TOL, SIGN_TOL, as_array, close, correct, wrap, wrong, Raised
 from ._kinds import function_checker, value_checker
 
 FORWARD = {"zyz": rl.zyz_to_matrix, "rpy": rl.rpy_to_matrix}
@@ -21,17 +23,45 @@ SINGULAR_TEXT = {"zyz": "theta = 0 or pi, where r13 = r23 = 0",
                  "axis_angle": "theta = 0 or pi, where sin(theta) = 0"}
 BRANCH_TEXT = {("zyz", 1): "theta in [0, pi]", ("zyz", -1): "theta in [-pi, 0]",
                ("rpy", 1): "theta in [-pi/2, pi/2]", ("rpy", -1): "cos(theta) <= 0"}
-NEAR = 1e-9   # how close to gimbal lock an input counts as singular, for the feedback
+NAMES = {"zyz": ("phi", "theta", "psi"),
+         "rpy": ("the roll phi", "the pitch theta", "the yaw psi")}
+NEAR = 1e-9        # closer than this to a singular case, a branch is not enforced
+NEAR_KIND = 1e-3   # closer than this, an input is "near-singular" in the feedback
+ROUND_TRIP_TOL = 1e-10
+"""Largest Frobenius norm of forward(f(R)) - R accepted from an inverse *function*: a careful
+implementation stays near 1e-15 everywhere; arccos of the trace, arcsin of r31 or a loose
+singular threshold (|s_theta| < 1e-6) miss it by orders of magnitude on inputs 1e-7 to 1e-10
+from a singular case (value answers keep ``MATRIX_TOL``)."""
+
+
+def singular_distance(R, convention):
+    """``(d, where)``: |sin theta| (ZYZ, axis-angle) or |cos theta| (RPY) of ``R`` -- about
+    the angle to the nearest singular case -- and that case, e.g. ``"theta = pi"``."""
+    R = np.asarray(R, dtype=float)
+    if convention == "zyz":
+        return math.hypot(R[0, 2], R[1, 2]), "theta = 0" if R[2, 2] > 0 else "theta = pi"
+    if convention == "rpy":
+        pitch = "pitch theta = pi/2" if R[2, 0] < 0 else "pitch theta = -pi/2"
+        return math.hypot(R[0, 0], R[1, 0]), pitch
+    w = (R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1])   # 2 sin(theta) k
+    return math.hypot(*w) / 2, "theta = 0" if np.trace(R) > 1 else "theta = pi"
 
 
 def is_singular(R, convention):
-    """Is ``R`` (nearly) a singular case of the parameterization ``convention``?"""
-    R = np.asarray(R, dtype=float)
-    if convention == "axis_angle":
-        theta = rl.matrix_to_axis_angle(R)[1]
-        return theta < 1e-6 or theta > math.pi - 1e-6
-    margin = rl.zyz_singular_margin(R) if convention == "zyz" else rl.rpy_singular_margin(R)
-    return bool(margin < NEAR)
+    """Is ``R`` a singular case of the parameterization ``convention``, to rounding?"""
+    return singular_distance(R, convention)[0] < NEAR
+
+
+def describe_case(R, convention):
+    """``(text, category)``: the kind of test input ``R`` is, for the feedback of a function
+    part -- "theta = pi", "near-singular, about 1e-8 from theta = 0", "a general rotation",
+    never its values -- and ``"singular"``, ``"near"`` or ``None``."""
+    distance, where = singular_distance(R, convention)
+    if distance <= rl.SINGULAR_TOL:
+        return where, "singular"
+    if distance < NEAR_KIND:
+        return f"near-singular, about 1e{round(math.log10(distance))} from {where}", "near"
+    return "a general rotation", None
 
 
 def _on_branch(angles, convention, branch, degrees):
@@ -53,6 +83,56 @@ def _atan2_swapped(a, R, forward, degrees):
     return False
 
 
+def _flipped(a, subset):
+    """``a`` with the angles at ``subset`` negated."""
+    b = a.copy()
+    b[list(subset)] *= -1
+    return b
+
+
+def _theta_to_other_branch(a, convention, degrees):
+    """``a`` with theta alone moved to the other branch: -theta (ZYZ), pi - theta (RPY)."""
+    b = a.copy()
+    b[1] = -a[1] if convention == "zyz" else (180.0 if degrees else math.pi) - a[1]
+    return b
+
+
+def _sign_text(subset, convention):
+    """"theta has the wrong sign", "phi and psi have the wrong sign"."""
+    names = [NAMES[convention][i] for i in subset]
+    return f"{' and '.join(names)} {'has' if len(names) == 1 else 'have'} the wrong sign"
+
+
+FLIPS = [(1,), (0,), (2,), (0, 2), (0, 1), (1, 2), (0, 1, 2)]
+
+
+def _regular_mistake(a, R, fwd, convention, branch, degrees):
+    """The named mistake of angles ``a`` of a non-singular ``R``, or None."""
+    if close(fwd(a[::-1]), R):
+        return wrong("roll_yaw_swapped" if convention == "rpy" else "phi_psi_swapped")
+    if close(fwd(a), R.T):
+        return wrong("transpose", "these are the angles of R^T, not of R")
+    if _atan2_swapped(a, R, fwd, degrees):
+        return wrong("atan2_swapped")
+    if branch and close(fwd(_theta_to_other_branch(a, convention, degrees)), R):
+        return wrong("branch_theta_only")
+    subset = next((s for s in FLIPS if close(fwd(_flipped(a, s)), R)), None)
+    return wrong("sign_error", _sign_text(subset, convention)) if subset else None
+
+
+def _singular_mistake(a, R, fwd, convention):
+    """The named mistake of angles ``a`` of a singular ``R`` (only theta and one combination
+    of phi and psi are determined there), or None."""
+    _, where = singular_distance(R, convention)
+    both = "phi - psi" if where in ("theta = pi", "pitch theta = pi/2") else "phi + psi"
+    for subset in [(0, 2)] + [s for s in FLIPS if s != (0, 2)]:
+        if close(fwd(_flipped(a, subset)), R):
+            text = (f"at {where} only {both} is determined, and yours has the wrong sign"
+                    if subset == (0, 2) else _sign_text(subset, convention))
+            return wrong("sign_error", text)
+    return None
+
+
 @value_checker
 def diagnose_angles(value, R, convention="zyz", branch=None, degrees=False):
     """Euler angles (phi, theta, psi) of ``R``: ``convention`` "zyz" (Rz Ry Rz) or "rpy"
@@ -62,25 +142,25 @@ def diagnose_angles(value, R, convention="zyz", branch=None, degrees=False):
     if bad:
         return bad
     R = np.asarray(R, dtype=float)
-    singular = is_singular(R, convention)
+    distance = singular_distance(R, convention)[0]
     if not np.all(np.isfinite(a)):
-        return wrong("singular_unhandled", SINGULAR_TEXT[convention]) if singular \
+        return wrong("singular_unhandled", SINGULAR_TEXT[convention]) if distance < NEAR_KIND \
             else wrong("not_finite")
     fwd = lambda x, deg=degrees: FORWARD[convention](*x, degrees=deg)  # noqa: E731
     if close(fwd(a), R):
-        if branch and not singular and not _on_branch(a, convention, branch, degrees):
+        if branch and distance >= NEAR and not _on_branch(a, convention, branch, degrees):
             return wrong("other_branch", f"{BRANCH_TEXT[convention, branch]} was asked")
         return correct()
+    if close(fwd(a), R, ROUNDED_TOL):
+        return wrong("rounded")
     if close(fwd(a, not degrees), R):
         return wrong("radians_for_degrees") if degrees else \
             wrong("degrees_for_radians", "numpy's trigonometric functions work in radians")
-    if close(fwd(a[::-1]), R):
-        return wrong("roll_yaw_swapped" if convention == "rpy" else "phi_psi_swapped")
-    if close(fwd(a), R.T):
-        return wrong("transpose", "these are the angles of R^T, not of R")
-    if _atan2_swapped(a, R, fwd, degrees):
-        return wrong("atan2_swapped")
-    if singular:
+    mistake = _singular_mistake(a, R, fwd, convention) if distance < NEAR else \
+        _regular_mistake(a, R, fwd, convention, branch, degrees)
+    if mistake:
+        return mistake
+    if distance < NEAR_KIND:
         return wrong("singular_unhandled", SINGULAR_TEXT[convention])
     return wrong("wrong", "compare each of your formulas with the entries of R.")
 
@@ -103,23 +183,25 @@ def diagnose_axis_angle(value, R, degrees=False):
     if bad:
         return bad
     R = np.asarray(R, dtype=float)
-    singular = is_singular(R, "axis_angle")
+    near = singular_distance(R, "axis_angle")[0] < NEAR_KIND
     norm = float(np.linalg.norm(k))
     if not (np.all(np.isfinite(k)) and np.isfinite(theta)) or norm < 1e-12:
-        return wrong("singular_unhandled", SINGULAR_TEXT["axis_angle"]) if singular \
+        return wrong("singular_unhandled", SINGULAR_TEXT["axis_angle"]) if near \
             else wrong("not_finite" if norm >= 1e-12 else "axis_not_unit")
-    fwd = lambda deg=degrees, kk=k: rl.axis_angle_to_matrix(kk, theta, degrees=deg)  # noqa: E731
+    fwd = lambda deg=degrees: rl.axis_angle_to_matrix(k, theta, degrees=deg)  # noqa: E731
     if close(fwd(), R):
         if abs(norm - 1) <= 1e-6:
             return correct()
-        return wrong("singular_unhandled", SINGULAR_TEXT["axis_angle"]) if singular \
+        return wrong("singular_unhandled", SINGULAR_TEXT["axis_angle"]) if near \
             else wrong("axis_not_unit")
+    if close(fwd(), R, ROUNDED_TOL) and abs(norm - 1) <= ROUNDED_TOL:
+        return wrong("rounded")
     if close(fwd(not degrees), R):
         return wrong("radians_for_degrees") if degrees else \
             wrong("degrees_for_radians", "numpy's arccos returns radians")
     if close(fwd(), R.T):
         return wrong("transpose", "(k, -theta) and (-k, theta) describe R^T")
-    if singular:
+    if near:
         return wrong("singular_unhandled", SINGULAR_TEXT["axis_angle"])
     return wrong("wrong", "theta comes from the trace of R, k from its antisymmetric part.")
 
@@ -133,27 +215,40 @@ def diagnose_rotation_angle(value, R, degrees=False):
     if not np.isfinite(t):
         return wrong("not_finite")
     theta = rl.matrix_to_axis_angle(np.asarray(R, dtype=float))[1]
-    matches = lambda deg: abs(abs(wrap(math.radians(t) if deg else float(t))) - theta) <= 1e-6  # noqa: E731
-    if matches(degrees):
+    off = lambda deg: abs(abs(wrap(math.radians(t) if deg else float(t))) - theta)  # noqa: E731
+    if off(degrees) <= 1e-6:
         return correct()
-    if matches(not degrees):
+    if off(degrees) <= ROUNDED_TOL:
+        return wrong("rounded")
+    if off(not degrees) <= 1e-6:
         return wrong("radians_for_degrees") if degrees else \
             wrong("degrees_for_radians", "numpy's arccos returns radians")
     return wrong("wrong", "the trace of R_k,theta is 1 + 2 cos(theta).")
 
 
+RY90 = np.array([[0.0, 0, 1], [0, 1, 0], [-1, 0, 0]])       # pitch pi/2, exact zeros
+RX180 = np.diag([1.0, -1.0, -1.0])                           # R_x(pi), exact zeros
+HALF_TURN = np.array([[-1.0, -4, 8], [-4, -7, -4], [8, -4, -1]]) / 9   # k = (2, -1, 2)/3
+
+
 def public_rotations(convention):
-    """The self-check's inputs for an inverse function: random rotations + singular cases."""
+    """The self-check's inputs for an inverse function: random rotations, exact singular
+    cases (exact zeros), and rotations 1e-4 to 1e-10 from a singular case."""
     rng = np.random.default_rng(7)
     random = [rl.zyz_to_matrix(*rng.uniform(-3, 3, 3)) for _ in range(5)]
-    ry90 = np.array([[0.0, 0, 1], [0, 1, 0], [-1, 0, 0]])   # pitch pi/2, exact zeros
-    singular = {"zyz": [np.eye(3), rl.rotz(0.8), rl.rotz(-2.0) @ np.diag([1.0, -1, -1]),
-                        rl.zyz_to_matrix(0.4, 1e-7, 0.3)],
-                "rpy": [ry90, ry90 @ rl.rotx(0.6), ry90.T @ rl.rotx(-1.1),
-                        rl.rpy_to_matrix(0.3, math.pi / 2 - 1e-7, 0.2)],
-                "axis_angle": [np.eye(3), np.diag([1.0, -1, -1]),
-                               rl.axis_angle_to_matrix([1, 2, 2], math.pi - 1e-9),
-                               rl.axis_angle_to_matrix([0, 1, -1], 1e-9)]}
+    pi = math.pi
+    singular = {"zyz": [np.eye(3), rl.rotz(0.8), rl.rotz(-2.0) @ RX180,
+                        rl.zyz_to_matrix(0.4, 1e-4, 0.3), rl.zyz_to_matrix(-1.2, pi - 1e-7, 2.1),
+                        rl.zyz_to_matrix(2.5, 1e-10, -0.7)],
+                "rpy": [RY90, RY90 @ rl.rotx(0.6), RY90.T @ rl.rotx(-1.1),
+                        rl.rpy_to_matrix(0.3, pi / 2 - 1e-4, 0.2),
+                        rl.rpy_to_matrix(-1.0, -pi / 2 + 1e-7, 2.0),
+                        rl.rpy_to_matrix(0.8, pi / 2 - 1e-10, -0.4)],
+                "axis_angle": [np.eye(3), RX180, HALF_TURN,
+                               rl.axis_angle_to_matrix([1, 2, 2], pi - 1e-4),
+                               rl.axis_angle_to_matrix([0, 1, -1], 1e-7),
+                               rl.axis_angle_to_matrix([3, -1, 2], pi - 1e-9),
+                               rl.axis_angle_to_matrix([1, 1, 1], 1e-10)]}
     return random + singular[convention]
 
 
@@ -162,15 +257,33 @@ def _branches(convention="zyz", branches=None, **problem):
     return [{"branch": b} for b in branches] if branches else [{}]
 
 
+def _round_trip_error(output, R, convention, degrees):
+    """Frobenius norm of forward(output) - R, for an output the diagnosis accepted."""
+    if convention == "axis_angle":
+        k, theta = output
+        back = rl.axis_angle_to_matrix(np.asarray(k, dtype=float), float(theta), degrees=degrees)
+    else:
+        back = FORWARD[convention](*np.asarray(output, dtype=float), degrees=degrees)
+    return float(np.linalg.norm(back - R))
+
+
 @function_checker(public_inputs=lambda convention="zyz", **p: public_rotations(convention),
-                  is_singular=lambda R, convention="zyz", **p: is_singular(R, convention),
+                  describe_case=lambda R, kw, convention="zyz", **p: describe_case(R, convention),
                   singular_text=lambda convention="zyz", **p: SINGULAR_TEXT[convention],
                   call_kwargs=_branches)
 def diagnose_inverse_function(output, R, kw, convention="zyz", branches=None, branch=1,
                               degrees=False):
     """A function ``f(R)`` (``f(R, branch=b)`` for each of ``branches``) returning the angles
-    of ``convention`` "zyz" or "rpy" (on the asked branch), or (k, theta) for "axis_angle"."""
+    of ``convention`` "zyz" or "rpy" (on the asked branch), or (k, theta) for "axis_angle",
+    accurate to ``ROUND_TRIP_TOL`` in a round trip."""
+    R = np.asarray(R, dtype=float)
     if convention == "axis_angle":
-        return diagnose_axis_angle.diagnose(output, R=R, degrees=degrees)
-    return diagnose_angles.diagnose(output, R=R, convention=convention,
-                                    branch=kw.get("branch", branch), degrees=degrees)
+        verdict = diagnose_axis_angle.diagnose(output, R=R, degrees=degrees)
+    else:
+        verdict = diagnose_angles.diagnose(output, R=R, convention=convention,
+                                           branch=kw.get("branch", branch), degrees=degrees)
+    if verdict.score == 1.0 or verdict.mistake == "rounded":   # right, but how accurate?
+        error = _round_trip_error(output, R, convention, degrees)
+        if error > ROUND_TRIP_TOL:
+            return wrong("inaccurate", f"{error:.0e}")
+    return verdict

@@ -1,9 +1,12 @@
 """Checkers whose answer is a matrix or a property of one: composition, SO(3) membership."""
+import itertools
+
 import numpy as np
 
 import rotlib as rl
 
-from ._core import as_array, close, correct, rotation_defect, wrong, Raised, MATRIX_TOL
+from ._core import (MATRIX_TOL, ROUNDED_TOL, Raised, as_array, close, correct,
+                    rotation_defect, wrong)
 from ._kinds import function_checker, value_checker
 
 FLIP = {"fixed": "current", "current": "fixed"}
@@ -14,26 +17,62 @@ def _compose(steps, degrees=False, frames=None):
     return rl.compose([(a, t, frames(f) if frames else f) for a, t, f in steps], degrees=degrees)
 
 
+def _skew(k):
+    """The cross-product matrix K of ``k`` (K v = k x v)."""
+    return np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+
+
 def _raw_axis_angle(k, theta, degrees=False):
-    """The text's R_k,theta formula applied to ``k`` as given, without normalizing it."""
+    """The text's R_k,theta formulas applied to ``k`` as given, without normalizing it: the
+    expanded form and Rodrigues' form (they agree only for a unit k)."""
     k, theta = np.asarray(k, dtype=float), np.radians(theta) if degrees else theta
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.cos(theta) * np.eye(3) + np.sin(theta) * K + (1 - np.cos(theta)) * np.outer(k, k)
+    K, c, s = _skew(k), np.cos(theta), np.sin(theta)
+    return [c * np.eye(3) + s * K + (1 - c) * np.outer(k, k),
+            np.eye(3) + s * K + (1 - c) * K @ K]
 
 
-def _frame_mistake(R, steps, degrees, inverse):
-    """The pre/post-multiplication mistake that ``R`` matches, as a sentence, or None."""
-    frames = {f for _, _, f in steps}
-    candidates = [("post-multiplied where a rotation about a fixed axis needs "
-                   "pre-multiplication", lambda f: "current"),
-                  ("pre-multiplied where a rotation about a current axis needs "
-                   "post-multiplication", lambda f: "fixed"),
-                  ("swapped pre- and post-multiplication", FLIP.get)]
-    for sentence, frames_of in candidates:
-        wrong_R = _compose(steps, degrees, frames_of)
-        if {frames_of(f) for f in frames} != frames and close(R, wrong_R.T if inverse else wrong_R):
-            return sentence
+def _flip_frames(steps, subset):
+    """The steps with the frame of those at ``subset`` flipped (fixed <-> current)."""
+    return [(a, t, FLIP[f] if i in subset else f) for i, (a, t, f) in enumerate(steps)]
+
+
+def _frame_sentence(steps, subset, name_steps):
+    """What multiplying the steps at ``subset`` the wrong way means, as a sentence."""
+    every = len(subset) == len(steps) - 1
+    if every:
+        which = "every rotation"
+    elif not name_steps:
+        which = "a rotation" if len(subset) == 1 else "some rotations"
+    else:
+        numbers = " and ".join(str(i + 1) for i in subset)
+        which = f"the rotation{'s' if len(subset) > 1 else ''} of step{'s' if len(subset) > 1 else ''} {numbers}"
+    frames = {steps[i][2] for i in subset}
+    if frames == {"fixed"}:
+        return f"post-multiplied {which} about a fixed axis, which needs pre-multiplication"
+    if frames == {"current"}:
+        return f"pre-multiplied {which} about a current axis, which needs post-multiplication"
+    return f"swapped pre- and post-multiplication ({which})"
+
+
+def _frame_mistake(R, steps, degrees, inverse, name_steps=True):
+    """The pre/post-multiplication mistake that ``R`` matches, as a sentence, or None: the
+    fewest steps multiplied on the wrong side (the first step's side does not matter)."""
+    for size in range(1, len(steps)):
+        for subset in itertools.combinations(range(1, len(steps)), size):
+            wrong_R = _compose(_flip_frames(steps, subset), degrees)
+            if close(R, wrong_R.T if inverse else wrong_R):
+                return _frame_sentence(steps, subset, name_steps)
     return None
+
+
+def _similarity_mistake(R, S, F):
+    """What ``R`` is instead of F^T S F (S a rotation, F the frame), or None."""
+    others = [(F @ S @ F.T, "R_1^0 R (R_1^0)^T: the inverse is on the wrong side"),
+              (F @ S @ F, "R_1^0 R R_1^0, the text's misprint (lesson 01)"),
+              (S, "R itself, written in frame 0"),
+              (S @ F, "R R_1^0, the frame reached after both rotations"),
+              (F @ S, "R_1^0 R, the frame reached if R were about the current axis")]
+    return next((text for M, text in others if close(R, M)), None)
 
 
 def _swapped_first_last(steps):
@@ -43,40 +82,70 @@ def _swapped_first_last(steps):
     return [tuple(s) for s in swapped]
 
 
+HINTS = {"steps": "write the product factor by factor, in the order the rules give.",
+         "k": "R_k,theta = I + sin(theta) K + (1 - cos(theta)) K^2, K the cross-product "
+              "matrix of the unit axis k.",
+         "in_frame": "write R and R_1^0 as products of basic rotations first."}
+
+
 @value_checker
 def diagnose_matrix(value, steps=None, k=None, theta=None, inverse=False, degrees=False,
-                    convention=None):
+                    convention=None, in_frame=None):
     """A rotation matrix given by composition ``steps`` (as ``rl.compose``) or by an axis
-    ``k`` and angle ``theta``; ``inverse=True`` asks for its inverse. ``convention="rpy"`` or
-    ``"zyz"`` names the angles when first and last are swapped."""
+    ``k`` and angle ``theta``; ``inverse=True`` asks for its inverse; ``in_frame`` (steps of
+    R_1^0) asks for the rotation of ``steps`` expressed in frame 1, (R_1^0)^T R R_1^0.
+    ``convention="rpy"`` or ``"zyz"`` names the angles when first and last are swapped."""
+    return _diagnose_matrix(value, steps, k, theta, inverse, degrees, convention, in_frame)
+
+
+def _diagnose_matrix(value, steps=None, k=None, theta=None, inverse=False, degrees=False,
+                     convention=None, in_frame=None, name_steps=True):
+    """The body of ``diagnose_matrix``; ``name_steps``: name the steps of a frame mistake
+    (a value part), or only their kind (a function's hidden cases)."""
     R, bad = as_array(value, (3, 3), "a 3x3 matrix")
     if bad:
         return bad
     if not np.all(np.isfinite(R)):
         return wrong("not_finite")
-    build = (lambda deg: _compose(steps, deg)) if steps is not None else \
-        (lambda deg: rl.axis_angle_to_matrix(k, theta, degrees=deg))
-    target = build(degrees).T if inverse else build(degrees)
+
+    def build(deg, frame_deg):
+        if steps is None:
+            return rl.axis_angle_to_matrix(k, theta, degrees=deg)
+        S = _compose(steps, deg)
+        if in_frame is not None:
+            F = _compose(in_frame, frame_deg)
+            S = F.T @ S @ F
+        return S.T if inverse else S
+
+    target = build(degrees, degrees)
     if close(R, target):
         return correct()
+    if close(R, target, ROUNDED_TOL):
+        return wrong("rounded")
     if close(R, target.T):
-        return wrong("transpose", "you gave R where its inverse R^T was asked" if inverse
-                     else "you gave R^T where R was asked")
-    if degrees and close(R, build(False).T if inverse else build(False)):
+        return wrong("not_inverted") if inverse else \
+            wrong("transpose", "you gave R^T where R was asked")
+    if close(R, build(not degrees, not degrees)) or close(R, build(not degrees, degrees)):
         return wrong("degrees_for_radians", "the rotation functions take radians unless "
-                                            "given degrees=True")
-    if steps is not None:
-        sentence = _frame_mistake(R, steps, degrees, inverse)
+                                            "given degrees=True") if degrees \
+            else wrong("radians_as_degrees")
+    if in_frame is not None:
+        sentence = _similarity_mistake(R, _compose(steps, degrees), _compose(in_frame, degrees))
+        if sentence:
+            return wrong("similarity_wrong", sentence)
+    elif steps is not None:
+        sentence = _frame_mistake(R, steps, degrees, inverse, name_steps)
         if sentence:
             return wrong("pre_post_swapped", sentence)
         if len(steps) == 3 and convention and close(R, _compose(_swapped_first_last(steps), degrees)):
             return wrong("roll_yaw_swapped" if convention == "rpy" else "phi_psi_swapped")
-    elif close(R, _raw_axis_angle(k, theta, degrees)):
+    elif any(close(R, M) for M in _raw_axis_angle(k, theta, degrees)):
         return wrong("axis_not_normalized")
     defect = rotation_defect(R)
     if defect:
         return wrong("not_a_rotation", defect)
-    return wrong("wrong", "write the product factor by factor, in the order the rules give.")
+    kind = "k" if steps is None else "in_frame" if in_frame is not None else "steps"
+    return wrong("wrong", HINTS[kind])
 
 
 @value_checker
@@ -98,8 +167,11 @@ def diagnose_nearest_rotation(value, M):
         return bad
     if not np.all(np.isfinite(R)):
         return wrong("not_finite")
-    if close(R, rl.nearest_rotation(np.asarray(M, dtype=float))):
+    nearest = rl.nearest_rotation(np.asarray(M, dtype=float))
+    if close(R, nearest):
         return correct()
+    if close(R, nearest, ROUNDED_TOL):
+        return wrong("rounded")
     defect = rotation_defect(R)
     if defect:
         return wrong("not_a_rotation", defect)
@@ -119,12 +191,11 @@ def public_steps():
         [("z", 0.5, "fixed"), ("x", -1.0, "fixed")], [("y", 0.7, "current"), ("z", 2.0, "current")]]
 
 
-@function_checker(public_inputs=lambda **p: public_steps(), is_singular=lambda x, **p: False,
-                  singular_text=lambda **p: "")
+@function_checker(public_inputs=lambda **p: public_steps())
 def diagnose_compose_function(output, steps, kw):
     """A function ``f(steps)`` returning the matrix of a sequence of (axis, angle, frame)
     steps, angles in radians, started from the identity."""
-    return diagnose_matrix.diagnose(output, steps=steps)
+    return _diagnose_matrix(output, steps=steps, name_steps=False)
 
 
 def _is_rotation_category(M):
@@ -149,8 +220,7 @@ MISSED = {"rotation": "too_strict", "reflection": "det_not_checked",
           "skewed": "orthonormality_not_checked", "nan": "nan_unhandled"}
 
 
-@function_checker(public_inputs=lambda **p: public_candidates(), is_singular=lambda x, **p: False,
-                  singular_text=lambda **p: "", handles_errors=True)
+@function_checker(public_inputs=lambda **p: public_candidates(), handles_errors=True)
 def diagnose_is_rotation_function(output, M, kw):
     """A function ``f(M)`` answering True exactly when the 3x3 ``M`` is a rotation matrix
     (orthonormal within a tolerance, det +1); False for anything else, NaN included."""

@@ -37,12 +37,26 @@ def _safe_source(node, source):
     return ast.get_source_segment(source, node)
 
 
+def evaluate_data(source):
+    """One problem-data expression (text that ``_safe_source`` let through) evaluated with
+    the checker's own ``np``, ``rl`` and ``pi``, never a notebook's."""
+    import rotlib as rl
+    ns = {"np": np, "rl": rl, "pi": math.pi, "nan": math.nan, "inf": math.inf,
+          "__builtins__": {}}
+    return eval(source, ns)  # noqa: S307
+
+
+def called_name(call):
+    """``check_matrix`` for ``check_matrix(...)`` and ``checks.check_matrix(...)``."""
+    return call.func.attr if isinstance(call.func, ast.Attribute) else getattr(call.func, "id", None)
+
+
 def _the_call(body, source):
     """The single checker call of a check cell's code."""
     if len(body) != 1 or not isinstance(body[0], ast.Expr) or not isinstance(body[0].value, ast.Call):
         raise ValueError("a check cell holds exactly one call of a checker")
     call = body[0].value
-    name = call.func.attr if isinstance(call.func, ast.Attribute) else getattr(call.func, "id", None)
+    name = called_name(call)
     if name not in CHECKERS:
         raise ValueError(f"unknown checker {name!r}; known: {', '.join(sorted(CHECKERS))}")
     if len(call.args) != 1 or any(k.arg is None for k in call.keywords):
@@ -92,10 +106,7 @@ class CheckPlan:
     @property
     def problem(self):
         """The problem data, evaluated here (trusted: it comes from the instructor's source)."""
-        import rotlib as rl
-        ns = {"np": np, "rl": rl, "pi": math.pi, "nan": math.nan, "inf": math.inf,
-              "__builtins__": {}}
-        return {name: eval(src, ns) for name, src in self.problem_source}  # noqa: S307
+        return {name: evaluate_data(src) for name, src in self.problem_source}
 
     def emit_code(self, hidden_source, marker):
         """Code for the student's kernel printing one line ``marker + JSON`` of the values.
