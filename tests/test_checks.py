@@ -248,3 +248,127 @@ def test_forbidden_uses_are_found(source, found):
 ])
 def test_clean_code_is_not_flagged(source):
     assert forbidden_uses(source, FORBID) == []
+
+
+# -- issue 11: the problem data cannot be changed from the notebook -------------------------
+
+def test_a_scratch_pi_does_not_fail_a_correct_answer(exercise):
+    """The student's ``pi = 3.14`` after the answers: every check still passes, in the
+    self-check (the data is re-read from the CHECK cell's text) and in the grader's path."""
+    ns = run_cells(student_cells(exercise.notebook))
+    ns["pi"] = 3.14
+    for part in exercise.parts:
+        assert self_check(ns, part).startswith("✔"), part.id
+        assert probe(ns, part)[0].score == 1.0, part.id
+
+
+def test_problem_data_is_evaluated_with_the_checkers_own_names():
+    R = rl.rotx(np.pi / 3) @ rl.rotz(0.2)
+    ns = {"a": rl.matrix_to_zyz(R), "rl": rl, "np": np, "pi": 3.14,
+          "check_angles": check_angles}
+    check = "# CHECK a 1\ncheck_angles(a,\n             R=rl.rotx(pi / 3) @ rl.rotz(0.2))"
+    assert self_check(ns, check).startswith("✔")
+    assert emit_judge(check, ns)[0].score == 1.0
+    # a keyword that is not plain problem data keeps the value the notebook passed
+    ns.update(R_mine=R, pi=np.pi)
+    assert self_check(ns, "check_angles(a, R=R_mine)").startswith("✔")
+    ns["R_mine"] = rl.rotx(0.1)
+    assert self_check(ns, "check_angles(a, R=R_mine)").startswith("✘")
+
+
+def test_name_error_in_a_notebook_shows_a_hint():
+    """Out of order (CHECK before ANSWER) in a real kernel: the usual error, then a hint."""
+    import nbformat
+    from nbclient import NotebookClient
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(src) for src in [
+        "import numpy as np\nimport rotlib as rl\nfrom rotlib.course.checks import check_angles",
+        "# CHECK angles_up 3\ncheck_angles(angles_up, R=rl.rotx(0.5))",
+        "angles_up = rl.matrix_to_zyz(rl.rotx(0.5))\npi = 3.14",
+        "# CHECK angles_up 3\ncheck_angles(angles_up, R=rl.rotx(pi / 6 + 0.5 - pi / 6))"]])
+    NotebookClient(nb, timeout=60, kernel_name="python3", allow_errors=True).execute()
+    outputs = nb.cells[1].outputs
+    assert [o.output_type for o in outputs] == ["error", "stream"]
+    assert outputs[0].ename == "NameError"
+    assert outputs[1].text.strip() == ("Hint: `angles_up` is not defined: run the cells above "
+                                       "first, from the setup cell down (Run > Run All Above).")
+    assert nb.cells[3].outputs[0].text.startswith("✔")      # pi = 3.14 in the notebook
+
+
+def test_no_hint_handler_outside_ipython():
+    from rotlib.course.checks import hints
+    assert hints.install() is False
+    assert "`x` is not defined" in hints.hint(NameError("name 'x' is not defined"))
+
+
+# -- issue 11: singular inputs, accuracy, kinds of failing cases, rounding -----------------
+
+from rotlib.course.checks.angles import (ROUND_TRIP_TOL, public_rotations,  # noqa: E402
+                                         singular_distance)
+from rotlib.course.checks._kinds import eval_hidden  # noqa: E402
+
+INVERSE_PARTS = [("zyz_euler", "my_zyz", "zyz"), ("rpy", "my_rpy", "rpy"),
+                 ("axis_angle", "my_axis_angle", "axis_angle")]
+
+
+def _distances(matrices, convention):
+    return [singular_distance(R, convention)[0] for R in matrices]
+
+
+@pytest.mark.parametrize("name, part_id, convention", INVERSE_PARTS)
+def test_inputs_hold_exact_singular_and_near_singular_matrices(name, part_id, convention):
+    hidden = eval_hidden(load_source(EXERCISES / "source" / f"{name}.ipynb").part(part_id).hidden_source)
+    for inputs in (hidden, public_rotations(convention)):
+        d = _distances(inputs, convention)
+        assert sum(x <= 1e-15 for x in d) >= 3                     # exact zeros (to rounding)
+        near = sorted(x for x in d if 1e-15 < x < 1e-3)
+        assert near[0] < 2e-10 and near[-1] > 5e-5 and len(near) >= 3, near   # 1e-4 ... 1e-10
+
+
+@pytest.mark.parametrize("name, part_id, convention", [INVERSE_PARTS[0], INVERSE_PARTS[2]])
+def test_value_parts_at_the_singularity_are_exactly_singular(name, part_id, convention):
+    exercise = load_source(EXERCISES / "source" / f"{name}.ipynb")
+    singular = {"zyz_euler": "angles_s", "axis_angle": "at_pi"}[name]
+    R = plan_check(exercise.part(singular).check_source).problem["R"]
+    assert singular_distance(R, convention)[0] == 0.0
+
+
+def test_a_function_off_by_1e8_is_inaccurate_and_the_case_kind_is_named():
+    def nearly(R, branch=1):
+        a = rl.matrix_to_zyz(R, branch=branch)
+        return a + [1e-8, 0.0, 0.0] if abs(np.sin(a[1])) < 1e-3 else a
+    printed = verdict_of(check_inverse_function, nearly, convention="zyz", branches=(1, -1))
+    assert "not accurate enough" in printed and "more than 1e-10" in printed
+    assert "failing: theta = 0; theta = pi; near-singular, about 1e-4 from theta = 0" in printed
+    assert ROUND_TRIP_TOL == 1e-10
+
+
+def test_only_one_branch_failing_is_named_with_its_branch():
+    def bad_on_minus_one_at_pi(R, branch=1):
+        a = rl.matrix_to_zyz(R, branch=branch)
+        return a + [0.0, 0.0, 0.3] if branch == -1 and R[2, 2] < -0.999999 else a
+    printed = verdict_of(check_inverse_function, bad_on_minus_one_at_pi, convention="zyz",
+                         branches=(1, -1))
+    assert "(failing: theta = pi on branch -1; near-singular, about 1e-7 from theta = pi on " \
+           "branch -1)" in printed, printed
+    assert not re.search(r"\d\.\d{3}", printed)            # no values of the hidden cases
+
+
+R_MIX = rl.compose([("x", 30, "current"), ("z", 45, "current"), ("z", 60, "fixed")], degrees=True)
+
+
+@pytest.mark.parametrize("checker, answer, problem", [
+    ("check_matrix", np.round(R_MIX, 4),
+     dict(steps=[("x", 30, "current"), ("z", 45, "current"), ("z", 60, "fixed")], degrees=True)),
+    ("check_angles", np.round(np.degrees(rl.matrix_to_zyz(R_A)), 2), dict(R=R_A, degrees=True)),
+    ("check_angles", np.round(rl.matrix_to_rpy(R_A), 3), dict(R=R_A, convention="rpy")),
+    ("check_axis_angle", [np.round(rl.matrix_to_axis_angle(R_A)[0], 4),
+                          round(float(rl.matrix_to_axis_angle(R_A)[1]), 4)], dict(R=R_A)),
+    ("check_rotation_angle", round(float(np.degrees(rl.matrix_to_axis_angle(R_A)[1])), 2),
+     dict(R=R_A, degrees=True)),
+    ("check_nearest_rotation", np.round(R_A, 4), dict(M=R_A + 1e-3)),
+])
+def test_rounded_answers_are_named_without_the_answer(checker, answer, problem):
+    from rotlib.course import checks
+    printed = verdict_of(getattr(checks, checker), answer, **problem)
+    assert printed.startswith("✘ Your answer agrees with the right one to about 3 decimals")
+    assert not re.search(r"\d\.\d", printed)

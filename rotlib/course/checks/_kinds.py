@@ -208,7 +208,7 @@ def _report(checker, answer, problem):
     except Exception as exc:  # pragma: no cover - a checker bug, reported, not raised
         verdict = Verdict(0.0, f"✘ The check itself failed ({type(exc).__name__}); "
                                "tell your teacher.", "checker_error")
-    print(verdict.message)
+    print(verdict.message + "\n", end="", flush=True)   # one write: one stream output
 
 
 def function_sources(fn, depth=2):
