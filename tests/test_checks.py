@@ -323,7 +323,8 @@ def _distances(matrices, convention):
 
 @pytest.mark.parametrize("name, part_id, convention", INVERSE_PARTS)
 def test_inputs_hold_exact_singular_and_near_singular_matrices(name, part_id, convention):
-    hidden = eval_hidden(load_source(EXERCISES / "source" / f"{name}.ipynb").part(part_id).hidden_source)
+    exercise = load_source(EXERCISES / "source" / f"{name}.ipynb")
+    hidden = eval_hidden(exercise.part(part_id).hidden_source)
     for inputs in (hidden, public_rotations(convention)):
         d = _distances(inputs, convention)
         assert sum(x <= 1e-15 for x in d) >= 3                     # exact zeros (to rounding)

@@ -18,9 +18,9 @@ NOT_EVALUATED = Verdict(0.0, "✘ Your answer could not be evaluated: nothing wa
 GENERIC = {None, "wrong", "not_finite", "raised", "singular_unhandled", "not_a_rotation",
            "not_evaluated"}
 """Mistakes that a function failing only in the singular cases makes there (or in any exactly
-singular one): then the singular case is the news. A named mistake (an axis not normalized, the other branch) is
-named instead, whichever cases show it, so that the self-check's public inputs and the
-grader's hidden ones give the same diagnosis."""
+singular one): then the singular case is the news. A named mistake (an axis not normalized,
+the other branch) is named instead, whichever cases show it, so that the self-check's public
+inputs and the grader's hidden ones give the same diagnosis."""
 
 
 def eval_hidden(hidden_source):

@@ -44,8 +44,8 @@ def _frame_sentence(steps, subset, name_steps):
     elif not name_steps:
         which = "a rotation" if len(subset) == 1 else "some rotations"
     else:
-        numbers = " and ".join(str(i + 1) for i in subset)
-        which = f"the rotation{'s' if len(subset) > 1 else ''} of step{'s' if len(subset) > 1 else ''} {numbers}"
+        plural = "s" if len(subset) > 1 else ""
+        which = f"the rotation{plural} of step{plural} " + " and ".join(str(i + 1) for i in subset)
     frames = {steps[i][2] for i in subset}
     if frames == {"fixed"}:
         return f"post-multiplied {which} about a fixed axis, which needs pre-multiplication"
@@ -137,7 +137,8 @@ def _diagnose_matrix(value, steps=None, k=None, theta=None, inverse=False, degre
         sentence = _frame_mistake(R, steps, degrees, inverse, name_steps)
         if sentence:
             return wrong("pre_post_swapped", sentence)
-        if len(steps) == 3 and convention and close(R, _compose(_swapped_first_last(steps), degrees)):
+        if (len(steps) == 3 and convention
+                and close(R, _compose(_swapped_first_last(steps), degrees))):
             return wrong("roll_yaw_swapped" if convention == "rpy" else "phi_psi_swapped")
     elif any(close(R, M) for M in _raw_axis_angle(k, theta, degrees)):
         return wrong("axis_not_normalized")
