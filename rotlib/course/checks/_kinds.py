@@ -1,6 +1,5 @@
 """The two kinds of checker: a value part and a function part (tested on hidden inputs)."""
 import ast
-import inspect
 import linecache
 import math
 import sys
