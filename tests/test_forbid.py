@@ -102,9 +102,8 @@ def test_capstone_rotation_deciders_are_forbidden(body):
 
 
 def test_allowed_library_in_other_parts_costs_nothing():
-    """8.1: rl.matrix_to_zyz in value parts (allowed there) and a print of a forbidden call."""
-    replace = {"angles_up": "angles_up = rl.matrix_to_zyz(R_a)",
-               "angles_down": "angles_down = rl.matrix_to_zyz(R_a, branch=-1)"}
+    """8.1: rl.matrix_to_zyz in a value part (allowed there) and a print of a forbidden call."""
+    replace = {"angles_up_deg": "angles_up_deg = rl.matrix_to_zyz(R_a, degrees=True)"}
     extra = ["import rotlib as rl\nprint(rl.matrix_to_axis_angle(rl.rotx(0.2)))",
              "from rotlib import matrix_to_zyz as m2z\nm2z(rl.rotz(0.1))"]
     verdict, printed = both("zyz_euler", "my_zyz", replace, extra)
