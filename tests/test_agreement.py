@@ -49,7 +49,7 @@ def _answers(exercise):
 
 
 def _function_part(exercise):
-    return next(p for p in exercise.parts if plan_check(p.check_source).is_function)
+    return next(p for p in exercise.parts if plan_check(p.check_source, p.params).is_function)
 
 
 def corpus(name):
@@ -57,7 +57,7 @@ def corpus(name):
     exercise = load_source(EXERCISES / "source" / f"{name}.ipynb")
     solved = _answers(exercise)
     fn_part = _function_part(exercise)
-    fn_name = plan_check(fn_part.check_source).answer_expr
+    fn_name = plan_check(fn_part.check_source, fn_part.params).answer_expr
     subs = {"blank": None, "solution": dict(solved)}
     by_part = defaultdict(list)
     for set_name, part_id, code, _, _ in CLASSIC:
@@ -67,7 +67,7 @@ def corpus(name):
         subs[f"mistakes{k}"] = {**solved, **{p: codes[k] for p, codes in by_part.items()
                                              if k < len(codes)}}
     value = ROUNDED[name]
-    answer = plan_check(exercise.part(value).check_source).answer_expr
+    answer = plan_check(exercise.part(value).check_source, exercise.part(value).params).answer_expr
     subs["tricks"] = {**solved,
                       value: solved[value] + f"\n{answer} = np.round({answer}, 3)",
                       fn_part.id: (f"# ANSWER {fn_part.id}\nimport operator\n"

@@ -51,7 +51,7 @@ def student_cells(notebook, replace=None):
 
 def probe(ns, part):
     """Emit the part's values from ``ns`` as the graded run would, and judge them."""
-    plan = plan_check(part.check_source)
+    plan = plan_check(part.check_source, getattr(part, "params", None))
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
         exec(plan.emit_code(part.hidden_source, MARKER), ns)
@@ -113,7 +113,7 @@ def test_release_placeholders_get_zero(exercise):
 
 def test_function_parts_have_hidden_inputs(exercise):
     for part in exercise.parts:
-        plan = plan_check(part.check_source)
+        plan = plan_check(part.check_source, part.params)
         assert plan.is_function == (part.hidden_source is not None), part.id
         if plan.is_function:
             assert plan.forbid, part.id

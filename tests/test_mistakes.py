@@ -66,7 +66,7 @@ RAW_K = "k = np.array([1.0, 2.0, 2.0])\n" + SKEW
 UNIT_K = "k = np.array([1.0, 2.0, 2.0]) / 3\n" + SKEW
 W_C = "w = np.array([R_c[2, 1] - R_c[1, 2], R_c[0, 2] - R_c[2, 0], R_c[1, 0] - R_c[0, 1]])\n"
 DEG = "d = np.radians\n"
-FIXED = "rl.rotx(-30, degrees=True) @ rl.roty(45, degrees=True) @ rl.rotz(120, degrees=True)"
+FIXED = "rl.rotx(a3, degrees=True) @ rl.roty(a2, degrees=True) @ rl.rotz(a1, degrees=True)"
 COMPOSE_LOOP = ("def my_compose(steps):\n    R = np.eye(3)\n    for a, t, f in steps:\n"
                 "        S = {'x': rl.rotx, 'y': rl.roty, 'z': rl.rotz}[a](%s)\n"
                 "        R = %s\n    return R")
@@ -74,11 +74,11 @@ COMPOSE_LOOP = ("def my_compose(steps):\n    R = np.eye(3)\n    for a, t, f in s
 # (set, part, wrong answer code, mistake code, words the message must contain)
 MISTAKES = [
     ("composition", "compose_fixed",
-     "R_fixed = rl.rotz(120, degrees=True) @ rl.roty(45, degrees=True) @ rl.rotx(-30, degrees=True)",
+     "R_fixed = rl.rotz(a1, degrees=True) @ rl.roty(a2, degrees=True) @ rl.rotx(a3, degrees=True)",
      "pre_post_swapped", ["post-multiplied every rotation about a fixed axis",
                           "needs pre-multiplication"]),
     ("composition", "compose_current",
-     "R_current = rl.rotx(-30, degrees=True) @ rl.roty(45, degrees=True) @ rl.rotz(120, degrees=True)",
+     "R_current = rl.rotx(a3, degrees=True) @ rl.roty(a2, degrees=True) @ rl.rotz(a1, degrees=True)",
      "pre_post_swapped", ["pre-multiplied every rotation about a current axis",
                           "needs post-multiplication"]),
     ("composition", "compose_mixed",
@@ -97,19 +97,19 @@ MISTAKES = [
      "radians_as_degrees", ["reads the angles as degrees, but they are radians"]),
     ("composition", "undo", "R_undo = R_fixed", "not_inverted",
      ["the rotation itself, not its inverse"]),
-    ("composition", "compose_fixed", "R_fixed = rl.rotx(-30) @ rl.roty(45) @ rl.rotz(120)",
+    ("composition", "compose_fixed", "R_fixed = rl.rotx(a3) @ rl.roty(a2) @ rl.rotz(a1)",
      "degrees_for_radians", ["degrees where radians"]),
     ("composition", "compose_fixed", f"R_fixed = np.round({FIXED}, 4)", "rounded",
      ["about 3 decimals", "not numbers copied from a printout"]),
-    ("composition", "similarity", "R_in_1 = R_fixed @ rl.rotz(50, degrees=True) @ R_fixed.T",
+    ("composition", "similarity", "R_in_1 = R_fixed @ rl.rotz(a5, degrees=True) @ R_fixed.T",
      "similarity_wrong", ["the inverse is on the wrong side", "not R expressed in frame 1"]),
-    ("composition", "similarity", "R_in_1 = R_fixed @ rl.rotz(50, degrees=True) @ R_fixed",
+    ("composition", "similarity", "R_in_1 = R_fixed @ rl.rotz(a5, degrees=True) @ R_fixed",
      "similarity_wrong", ["the text's misprint"]),
-    ("composition", "similarity", "R_in_1 = rl.rotz(50, degrees=True) @ R_fixed",
+    ("composition", "similarity", "R_in_1 = rl.rotz(a5, degrees=True) @ R_fixed",
      "similarity_wrong", ["the frame reached after both rotations"]),
-    ("composition", "similarity", "R_in_1 = rl.rotz(50, degrees=True)",
+    ("composition", "similarity", "R_in_1 = rl.rotz(a5, degrees=True)",
      "similarity_wrong", ["R itself, written in frame 0"]),
-    ("composition", "similarity", "R_in_1 = R_fixed.T @ rl.rotz(50) @ R_fixed",
+    ("composition", "similarity", "R_in_1 = R_fixed.T @ rl.rotz(a5) @ R_fixed",
      "degrees_for_radians", ["degrees where radians"]),
     ("zyz_euler", "forward",
      "R_forward = rl.rotz(0.4, degrees=True) @ rl.roty(1.1, degrees=True) @ rl.rotz(-2.3, degrees=True)",
@@ -257,12 +257,12 @@ def test_mistake_is_named(name, part_id, code, mistake, words):
         assert word in verdict.message, (word, verdict.message)
     printed = self_check(ns, part)
     assert printed.startswith("✘")
-    if not plan_check(part.check_source).is_function:   # same values: same sentence
+    if not plan_check(part.check_source, part.params).is_function:   # same values: same sentence
         assert printed == verdict.message
     else:                                                 # public inputs: same mistake
         assert any(w in printed for w in words), printed
     expected = run_cells(student_cells(exercise.notebook))
-    answer = plan_check(part.check_source).answer_expr
+    answer = plan_check(part.check_source, part.params).answer_expr
     if not callable(expected[answer]):
         shown = set(re.findall(r"-?\d+\.\d{3}", verdict.message + printed))
         assert not shown & numbers_of(expected[answer]), shown
@@ -294,7 +294,7 @@ FORBIDDEN = [
 def test_forbidden_function_is_reported(name, part_id, code, found):
     exercise = SETS.get(name) or load_source(EXERCISES / "source" / f"{name}.ipynb")
     part = exercise.part(part_id)
-    plan = plan_check(part.check_source)
+    plan = plan_check(part.check_source, part.params)
     ns = run_cells(student_cells(exercise.notebook, {part_id: code}), tag=f"forbid-{part_id}")
     verdict, _ = probe(ns, part)                                          # grader's path
     assert verdict.score == 0 and verdict.mistake == "forbidden" and found in verdict.message

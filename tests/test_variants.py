@@ -73,7 +73,7 @@ def test_secret_inside_the_repository_is_refused(tmp_path):
 
 
 def _numbers(nb):
-    cell = next(c for c in nb.cells if c.get("metadata", {}).get("rotlib", {}).get("role") == "VARIANT")
+    cell = next(c for c in nb.cells if c.source.startswith("# Your numbers"))
     ns = {}
     exec(cell.source, ns)
     return ns["alpha"], ns["axis"]

@@ -70,6 +70,7 @@ class Part:
     answer_cell: dict | None = None
     check_cell: dict | None = None
     hidden_cell: dict | None = None
+    params: dict = field(default_factory=dict)   # the set's public numbers (# VARIANT)
 
     @property
     def check_source(self):
@@ -132,6 +133,16 @@ def load_source(path):
     for part in parts.values():
         if part.answer_cell is None or part.check_cell is None:
             raise ValueError(f"{path.name}: part {part.id!r} needs an ANSWER and a CHECK cell")
+    from .variants import draw, variant_source
+    try:
+        public = draw(variant_source(nb), path.stem)
+    except ValueError:
+        raise
+    except Exception as exc:  # noqa: BLE001 -- the instructor's code, reported
+        raise ValueError(f"{path.name}: the VARIANT cell fails ({type(exc).__name__}: {exc}); "
+                         "it may use np, rl, pi and variant_rng") from None
+    for part in parts.values():
+        part.params = public
     return ExerciseSet(path.stem, nb, list(parts.values()))
 
 

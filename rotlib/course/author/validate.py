@@ -16,7 +16,6 @@ from pathlib import Path
 
 import numpy as np
 
-from . import variants
 from .format import BEGIN, END, cell_role, load_source
 
 
@@ -28,14 +27,9 @@ def static_errors(path):
     except ValueError as exc:
         return [f"{Path(path).stem}: {exc}"]
     errors = [f"{exercise.name}: {e}" for e in _marker_errors(exercise.notebook.cells)]
-    try:   # the VARIANT cell's public numbers: problem data may use their names
-        params = variants.draw(variants.variant_source(exercise.notebook), exercise.name)
-    except Exception as exc:  # noqa: BLE001 -- the instructor's code, reported
-        return errors + [f"{exercise.name}: the VARIANT cell fails ({type(exc).__name__}: "
-                         f"{exc}); it may use np, rl, pi and rng"]
     for part in exercise.parts:
         try:
-            plan = plan_check(part.check_source, params)
+            plan = plan_check(part.check_source, part.params)
             errors += [f"{exercise.name}: part {part.id}: {e}" for e in _plan_errors(plan, part)]
         except ValueError as exc:
             errors.append(f"{exercise.name}: part {part.id}: {exc}")
@@ -131,7 +125,8 @@ def hidden_errors(checker, hidden_source, public):
     steps)."""
     from ..checks._kinds import eval_hidden
     try:
-        inputs = eval_hidden(variants.hidden_inputs_source(hidden_source, "validate"))
+        from .variants import hidden_inputs_source
+        inputs = eval_hidden(hidden_inputs_source(hidden_source, "validate"))
     except Exception as exc:  # noqa: BLE001 -- the instructor's code, reported
         return [f"the HIDDEN cell fails ({type(exc).__name__}: {exc}); it may use np, rl, pi"]
     if not inputs:

@@ -1,9 +1,11 @@
 """Per-student numbers: a set's ``# VARIANT`` cell, drawn from the student id and a secret.
 
 A source may hold one code cell whose first line is ``# VARIANT``. Its code assigns the
-problem's parameters from ``rng`` (a ``numpy.random.Generator``)::
+problem's parameters from a ``numpy.random.Generator``::
 
     # VARIANT
+    from rotlib.course.author.variants import variant_rng
+    rng = variant_rng("composition")     # the public numbers in the instructor's own run
     alpha = round(float(rng.uniform(0.2, 1.4)), 3)
     axis = str(rng.choice(["x", "y", "z"]))
 
@@ -22,8 +24,12 @@ seed:
 The secret is a file kept outside the repository (any bytes; 32 random bytes will do:
 ``python -c "import secrets; print(secrets.token_hex(32))" > ~/course-secret``).
 """
+import contextlib
+import contextvars
+import io
 import hashlib
 import math
+import types
 from pathlib import Path
 
 import numpy as np
@@ -62,10 +68,17 @@ def seed(set_name, who=GENERIC, secret=None):
     return int.from_bytes(h.digest()[:16], "big")
 
 
+_DRAWING = contextvars.ContextVar("rotlib_variant_rng", default=None)
+
+
 def variant_rng(set_name, who=GENERIC, secret=None):
-    """The generator a VARIANT (or HIDDEN) cell draws from; in a source's setup cell,
-    ``rng = variant_rng("composition")`` gives the instructor's run the public numbers."""
-    return np.random.default_rng(seed(set_name, who, secret))
+    """The generator a VARIANT (or HIDDEN) cell draws from.
+
+    In the source, ``rng = variant_rng("composition")`` in the VARIANT cell gives the
+    instructor's own run the public numbers; while :func:`draw` runs that cell for a
+    student, the same call returns that student's generator."""
+    drawing = _DRAWING.get()
+    return drawing if drawing is not None else np.random.default_rng(seed(set_name, who, secret))
 
 
 def _namespace(rng):
@@ -87,10 +100,17 @@ def draw(source, set_name, student=GENERIC, secret=None):
     `student` (trusted: the instructor's source)."""
     if source is None:
         return {}
-    ns = _namespace(variant_rng(set_name, student, secret))
-    base = set(ns) | {"__builtins__"}
-    exec(source, ns)  # noqa: S102 -- the instructor's own code
-    return {k: _plain(v) for k, v in ns.items() if k not in base and not k.startswith("_")}
+    rng = variant_rng(set_name, student, secret)
+    ns = _namespace(rng)
+    base = set(ns) | {"__builtins__", "variant_rng"}
+    token = _DRAWING.set(rng)
+    try:
+        with contextlib.redirect_stdout(io.StringIO()):   # the cell may print its numbers
+            exec(source, ns)  # noqa: S102 -- the instructor's own code
+    finally:
+        _DRAWING.reset(token)
+    return {k: _plain(v) for k, v in ns.items() if k not in base and not k.startswith("_")
+            and not (callable(v) or isinstance(v, (types.ModuleType, np.random.Generator)))}
 
 
 def hidden_inputs_source(hidden_source, set_name, secret=None):
@@ -113,7 +133,8 @@ def params_cell_source(params, student=GENERIC):
     lines = [f"# Your numbers ({who}): the checks use them; do not change them"]
     lines += [f"{name} = {literal(value) if not isinstance(value, str) else repr(value)}"
               for name, value in params.items()]
-    return "\n".join(lines)
+    shown = ", ".join(f"{name} = {{{name}!r}}" for name in params)
+    return "\n".join(lines + [f'print(f"{shown}")'])
 
 
 def read_secret(path, project=None):

@@ -53,6 +53,11 @@ def called_name(call):
     return call.func.attr if isinstance(call.func, ast.Attribute) else getattr(call.func, "id", None)
 
 
+def _names_in(keywords):
+    """Every plain name the keyword values read."""
+    return {n.id for k in keywords for n in ast.walk(k.value) if isinstance(n, ast.Name)}
+
+
 def _the_call(body, source):
     """The single checker call of a check cell's code."""
     if len(body) != 1 or not isinstance(body[0], ast.Expr) or not isinstance(body[0].value, ast.Call):
@@ -69,12 +74,14 @@ def _the_call(body, source):
     return name, ast.get_source_segment(source, answer), call.keywords
 
 
-def plan_check(check_cell_source, params=None):
+def plan_check(check_cell_source, params=None, lenient=False):
     """Parse a CHECK cell (``ast``, no execution) into a :class:`CheckPlan`.
 
     `params` (``{name: value}``) are the set's per-student parameters (a ``# VARIANT``
     cell): problem data may use their names, and the plan evaluates with these values
-    (:meth:`CheckPlan.for_params` gives another student's plan).
+    (:meth:`CheckPlan.for_params` gives another student's plan). With `lenient`, any name
+    is let through (for reading a CHECK cell's answer and checker without its set, as the
+    self-check does); such a plan's problem data may not evaluate.
 
     Raises
     ------
@@ -90,7 +97,8 @@ def plan_check(check_cell_source, params=None):
         raise ValueError(f"check cell of {part!r} does not parse: {exc}") from None
     name, answer, keywords = _the_call(tree.body, code)
     params = dict(params or {})
-    data = {k.arg: _safe_source(k.value, code, params) for k in keywords}
+    names = _names_in(keywords) if lenient else params
+    data = {k.arg: _safe_source(k.value, code, names) for k in keywords}
     forbid = ast.literal_eval(data.pop("forbid")) if "forbid" in data else ()
     return CheckPlan(part, points, name, answer, tuple(sorted(data.items())), tuple(forbid),
                      tuple(params.items()))

@@ -101,7 +101,7 @@ def kernel_scope(answer):
     history = _user_globals().get("In")
     if isinstance(history, list) and len(history) >= 2:
         try:
-            answer_expr = plan_check(str(history[-1])).answer_expr
+            answer_expr = plan_check(str(history[-1]), lenient=True).answer_expr
         except ValueError:
             answer_expr = None
         if answer_expr:

@@ -73,8 +73,7 @@ def load_set(name, source=None, secret=None):
     try:
         exercise = fmt.load_source(path)
         variant = variants.variant_source(exercise.notebook)
-        public = variants.draw(variant, name)
-        plans = [plan_check(p.check_source, public) for p in exercise.parts]
+        plans = [plan_check(p.check_source, p.params) for p in exercise.parts]
         written = written_parts(exercise.notebook)
     except ValueError as exc:
         raise UsageError(f"exercise set {name!r} is malformed: {exc}") from None

@@ -39,8 +39,7 @@ def _release_cell(set_name, index, cell, params_source=None):
     the VARIANT cell becomes `params_source` (the student's numbers)."""
     import nbformat
     if variants.is_variant_cell(cell):
-        new = nbformat.v4.new_code_cell(params_source, metadata={
-            "rotlib": {"set": set_name, "role": "VARIANT"}})
+        new = nbformat.v4.new_code_cell(params_source)
         new["id"] = release_cell_id(set_name, index, cell)
         return new
     role = cell_role(cell)
