@@ -161,3 +161,77 @@ def test_animation_html_has_glyph_buttons_not_icon_font():
     html = animation_html(animate_sequence(FIVE_STEPS[:1], frames_per_step=1, degrees=True))
     assert 'class="fa' not in html
     assert "<span>▶</span>" in html and "<span>❚❚</span>" in html
+
+
+def test_figures_are_drawn_at_the_course_resolution():
+    import inspect
+
+    from rotlib.plot.frames import DPI
+
+    assert DPI >= 100
+    for fig in (plot_sequence(FIVE_STEPS[:2], degrees=True),
+                plot_fixed_vs_current([("y", 60), ("z", 60)], degrees=True),
+                new_axes3d().figure):
+        assert fig.dpi == DPI
+    assert inspect.signature(animate_sequence).parameters["dpi"].default == DPI
+
+
+def test_fixed_vs_current_labels_every_frame_and_explains_the_styles():
+    fig = plot_fixed_vs_current([("y", 60), ("z", 60)], degrees=True)
+    for ax in fig.axes:
+        # frame 1 (after the first step) is labelled too, not only frames 0 and 2
+        assert set(texts(ax)) == {f"{a}{s}" for a in "xyz" for s in "₀₁₂"}
+        styles = {str(q.get_linestyle()) for q in ax.collections}
+        assert len(styles) == 3          # start, on the way and end frames look different
+    (legend,) = fig.legends
+    assert [t.get_text() for t in legend.get_texts()] == [
+        "frame 0 (start)", "frame 1 (on the way)", "frame 2 (end)"]
+
+
+def test_fixed_vs_current_legend_for_one_and_three_steps():
+    one = plot_fixed_vs_current([("x", 30)], degrees=True)
+    assert [t.get_text() for t in one.legends[0].get_texts()] == ["frame 0 (start)",
+                                                                 "frame 1 (end)"]
+    three = plot_fixed_vs_current([("x", 30), ("y", 20), ("z", 10)], degrees=True)
+    assert "frames 1-2 (on the way)" in [t.get_text() for t in three.legends[0].get_texts()]
+
+
+def test_animation_png_is_an_animated_png_needing_no_script_and_is_reproducible():
+    import io
+
+    from PIL import Image
+
+    from rotlib.plot import animation_png
+
+    make = lambda: animation_png(animate_sequence(FIVE_STEPS[:2], frames_per_step=2,  # noqa: E731
+                                                  degrees=True), hold=0.5)
+    first, again = make(), make()
+    assert first.data == again.data                     # nbval compares stored outputs
+    assert first._repr_png_() == first.data and not hasattr(first, "_repr_html_")
+    assert repr(first) == "animated PNG, 5 frames"      # start + 2 frames per step
+    with Image.open(io.BytesIO(first.data)) as image:
+        assert image.format == "PNG" and image.is_animated and image.n_frames == 5
+        assert image.info["loop"] == 0                  # plays forever
+        image.seek(4)
+        assert image.info["duration"] > 400             # the end frame is held
+
+
+def test_animation_png_last_frame_is_the_end_frame_of_the_player():
+    # the APNG and the JavaScript player draw the same frames
+    import base64
+    import io
+    import re
+
+    from PIL import Image
+
+    from rotlib.plot import animation_png
+
+    anim = animate_sequence(FIVE_STEPS[:1], frames_per_step=1, degrees=True)
+    png = animation_png(anim)
+    frames = re.findall(r'data:image/png;base64,([^"]+)"', anim.to_jshtml())
+    with Image.open(io.BytesIO(png.data)) as image:
+        image.seek(image.n_frames - 1)
+        ours = np.asarray(image.convert("RGB"), dtype=float)
+    with Image.open(io.BytesIO(base64.b64decode(frames[-1].replace("\\n", "")))) as last:
+        theirs = np.asarray(last.convert("RGB"), dtype=float)
+    assert ours.shape == theirs.shape and np.abs(ours - theirs).mean() < 1.0

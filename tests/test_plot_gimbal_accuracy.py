@@ -208,3 +208,19 @@ def test_gimbal_explorer_without_ipywidgets(monkeypatch, capsys):
     out = capsys.readouterr().out
     assert out.count("\n") == 1 and "ipywidgets" in out
     assert len(fig.axes) == 6
+
+
+def test_gimbal_explorer_output_has_a_picture_for_front_ends_without_widgets():
+    import base64
+    import io
+
+    from PIL import Image
+
+    bundle = gimbal.gimbal_explorer()._repr_mimebundle_()
+    assert "application/vnd.jupyter.widget-view+json" in bundle   # sliders where they work
+    assert "run this cell" in bundle["text/plain"]                   # not the widget's repr
+    with Image.open(io.BytesIO(base64.b64decode(bundle["image/png"]))) as picture:
+        assert picture.format == "PNG" and min(picture.size) >= 400
+    # the picture's figure is closed: only the sliders' own drawing may be open
+    stills = [f for f in map(plt.figure, plt.get_fignums()) if f.texts]
+    assert stills == []

@@ -12,6 +12,7 @@ import numpy as np
 import matplotlib.pyplot as plt
 
 import rotlib as rl
+from rotlib.plot.frames import DPI
 
 __all__ = [
     "naive_matrix_to_zyz",
@@ -261,7 +262,7 @@ def plot_roundtrip_error(kind, n=120, seed=0, dmin=1e-12, dmax=1.0, axes=None):
     samples = near_singular_samples(kind, d, seed=seed)
     if axes is None:
         fig, axes = plt.subplots(1, len(samples), figsize=(10, 4), sharey=True,
-                                 layout="constrained")
+                                 layout="constrained", dpi=DPI)
     fig = axes[0].figure
     for ax, (label, R) in zip(axes, samples):
         _error_panel(ax, d, R, kind, label)

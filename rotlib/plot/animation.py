@@ -1,16 +1,23 @@
-"""Animation of a sequence of rotations that plays in JupyterLab and in exported HTML.
+"""Animation of a sequence of rotations, as an animated PNG that plays everywhere.
 
-Show it with ``HTML(anim.to_jshtml())``, or better ``HTML(animation_html(anim))`` (the same,
-with buttons that need no icon font): the frames are embedded as PNG images with JavaScript
-controls, so no ffmpeg is needed.
+:func:`animation_png` turns an animation into one animated PNG (APNG, drawn with Pillow):
+as a notebook's stored output it plays in an untrusted JupyterLab, in VS Code, in an
+nbconvert HTML page and on GitHub, because it needs no JavaScript (a viewer without APNG
+support shows its first frame). :func:`animation_html` is the interactive player with
+buttons (``anim.to_jshtml()``): it needs JavaScript, so it works only in a live, trusted
+notebook; show it on demand, never as a stored output.
 """
+import io
+import pathlib
+import tempfile
 
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.animation import FuncAnimation
 
-from rotlib.plot.frames import (check_steps, cumulative_frames, draw_axis_line, draw_frame,
-                                new_axes3d, rotation_axis, step_title)
+from rotlib.plot.frames import (DPI, FRAME_STYLES, check_steps, cumulative_frames,
+                                draw_axis_line, draw_frame, new_axes3d,
+                                rotation_axis, step_title)
 
 
 def interpolated_frames(steps, frames_per_step=6, degrees=False):
@@ -48,7 +55,7 @@ def interpolated_frames(steps, frames_per_step=6, degrees=False):
 
 
 def animate_sequence(steps, frames_per_step=6, degrees=False, interval=120, size=3.6,
-                     dpi=72):
+                     dpi=DPI):
     """Animate a ``compose`` sequence, each step's angle growing from 0 to its value.
 
     Parameters
@@ -70,7 +77,7 @@ def animate_sequence(steps, frames_per_step=6, degrees=False, interval=120, size
     -------
     matplotlib.animation.FuncAnimation
         Its figure is already closed, so a notebook shows only
-        ``HTML(anim.to_jshtml())`` and no extra static figure.
+        ``animation_png(anim)`` (or the player) and no extra static figure.
     """
     steps = check_steps(steps, degrees)
     if not steps:
@@ -79,20 +86,21 @@ def animate_sequence(steps, frames_per_step=6, degrees=False, interval=120, size
         raise ValueError(f"frames_per_step must be at least 1, got {frames_per_step}")
     items = interpolated_frames(steps, int(frames_per_step), degrees)
     fig = plt.figure(figsize=(size, size), dpi=dpi)
+    fig.subplots_adjust(left=0.0, right=1.0, bottom=0.02, top=0.92)
     ax = new_axes3d(fig.add_subplot(projection="3d"))
     for set_labels in (ax.set_xticklabels, ax.set_yticklabels, ax.set_zticklabels):
         set_labels([])  # every frame redraws every text: fewer texts, faster embedding
-    draw_frame(ax, np.eye(3), label=0, alpha=0.25, linestyle="--")
+    draw_frame(ax, np.eye(3), label=0, alpha=0.2, linestyle=":")
     drawn = []
 
     def update(n):
         for artist in drawn:
             artist.remove()
         before, moving, k, title = items[n]
-        drawn[:] = draw_frame(ax, before, alpha=0.35, length=0.8, linestyle="--")
-        drawn.extend(draw_frame(ax, moving, label="'"))
+        drawn[:] = draw_frame(ax, before, **FRAME_STYLES["before"])
+        drawn.extend(draw_frame(ax, moving, label="'", **FRAME_STYLES["after"]))
         drawn.append(draw_axis_line(ax, k))
-        ax.set_title(title, fontsize=9)
+        ax.set_title(title, fontsize=10)
         return drawn
 
     anim = FuncAnimation(fig, update, frames=len(items), interval=interval, blit=False)
@@ -128,3 +136,59 @@ def animation_html(anim):
     for icon, glyph in _ICON_GLYPHS.items():
         html = html.replace(f'<i class="{icon}"></i>', f"<span>{glyph}</span>")
     return html
+
+
+class AnimatedPNG:
+    """An animated PNG (APNG) that a notebook shows as an ``image/png`` output.
+
+    Attributes
+    ----------
+    data : bytes
+        The APNG file.
+    n_frames : int
+        Number of frames.
+    """
+
+    def __init__(self, data, n_frames):
+        self.data, self.n_frames = data, n_frames
+
+    def _repr_png_(self):
+        return self.data
+
+    def __repr__(self):
+        return f"animated PNG, {self.n_frames} frames"
+
+
+def animation_png(anim, fps=None, hold=1.0):
+    """All frames of `anim` as one looping animated PNG, for a stored notebook output.
+
+    The bytes depend only on the drawing (no time stamp, no file name), so running the
+    cell again gives the same output with the same matplotlib and FreeType.
+
+    Parameters
+    ----------
+    anim : matplotlib.animation.Animation
+        E.g. from :func:`animate_sequence`.
+    fps : float, optional
+        Frames per second; default: the animation's own interval.
+    hold : float
+        Seconds the last frame stays before the animation starts again.
+
+    Returns
+    -------
+    AnimatedPNG
+        Displayed as an image in a notebook (the value of a cell, or ``display(...)``).
+    """
+    from PIL import Image, ImageSequence
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = pathlib.Path(folder) / "animation.png"   # the .png suffix makes Pillow write APNG
+        anim.save(path, writer="pillow", fps=fps, dpi="figure")  # fps None: the interval's
+        with Image.open(path) as drawn:
+            frames = [frame.copy() for frame in ImageSequence.Iterator(drawn)]
+            step = drawn.info["duration"]
+    out = io.BytesIO()
+    durations = [step] * (len(frames) - 1) + [step + 1000 * hold]
+    frames[0].save(out, format="PNG", save_all=True, append_images=frames[1:],
+                   duration=durations, loop=0)
+    return AnimatedPNG(out.getvalue(), len(frames))

@@ -9,6 +9,19 @@ import matplotlib.pyplot as plt
 AXIS_NAMES = ("x", "y", "z")
 AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
 
+#: Resolution of every figure rotlib.plot makes (pixels per inch): sharp in a notebook
+#: without a ``figure.dpi`` setting, and PNGs of a reasonable size.
+DPI = 100
+
+#: How a frame is drawn by its role in a picture: the frame a step starts from (faded,
+#: dashed, shorter), a frame passed on the way (dash-dot), the frame reached (solid).
+FRAME_STYLES = {
+    "before": dict(alpha=0.35, length=0.8, linestyle="--"),
+    "between": dict(alpha=0.8, length=0.9, linestyle="-."),
+    "after": dict(alpha=1.0, length=1.0, linestyle="-"),
+}
+
+
 # Unicode has subscripts for the digits and for some letters only (no "b", for one)
 _SUBSCRIPTS = str.maketrans("0123456789aehijklmnoprstuvx", "₀₁₂₃₄₅₆₇₈₉ₐₑₕᵢⱼₖₗₘₙₒₚᵣₛₜᵤᵥₓ")
 
@@ -75,6 +88,21 @@ def draw_frame(ax, R, origin=(0, 0, 0), label="", length=1.0, alpha=1.0, linesty
     return arrows + texts
 
 
+def new_figure(width, height):
+    """A matplotlib figure of `width` x `height` inches at the course's resolution :data:`DPI`.
+
+    Parameters
+    ----------
+    width, height : float
+        Size in inches.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    return plt.figure(figsize=(width, height), dpi=DPI)
+
+
 def new_axes3d(ax=None, title="", limits=1.2):
     """Return a 3D Axes ready for frames: equal aspect, axes labelled x₀ y₀ z₀.
 
@@ -92,8 +120,7 @@ def new_axes3d(ax=None, title="", limits=1.2):
     Axes3D
     """
     if ax is None:
-        fig = plt.figure(figsize=(4, 4))
-        ax = fig.add_subplot(projection="3d")
+        ax = new_figure(4.2, 4.2).add_subplot(projection="3d")
     for set_lim in (ax.set_xlim, ax.set_ylim, ax.set_zlim):
         set_lim(-limits, limits)
     ax.set_box_aspect((1, 1, 1), zoom=0.88)  # equal aspect: a rotated frame keeps its right angles
@@ -193,7 +220,7 @@ def draw_axis_line(ax, k, length=1.1):
     return line
 
 
-def plot_sequence(steps, degrees=False, ncols=3, size=3.0):
+def plot_sequence(steps, degrees=False, ncols=3, size=3.2):
     """One small 3D panel per step of a ``compose`` sequence.
 
     Each panel shows the frame before the step (faded, dashed), the frame after it
@@ -220,12 +247,12 @@ def plot_sequence(steps, degrees=False, ncols=3, size=3.0):
     frames = cumulative_frames(steps, degrees)
     ncols = min(ncols, len(steps))
     nrows = -(-len(steps) // ncols)
-    fig = plt.figure(figsize=(size * ncols, size * nrows))
+    fig = new_figure(size * ncols, size * nrows)
     for i, step in enumerate(steps, start=1):
         ax = new_axes3d(fig.add_subplot(nrows, ncols, i, projection="3d"),
                         title=step_title(i, step, degrees))
-        draw_frame(ax, frames[i - 1], label=i - 1, alpha=0.35, length=0.8, linestyle="--")
-        draw_frame(ax, frames[i], label=i)
+        draw_frame(ax, frames[i - 1], label=i - 1, **FRAME_STYLES["before"])
+        draw_frame(ax, frames[i], label=i, **FRAME_STYLES["after"])
         draw_axis_line(ax, rotation_axis(step, frames[i - 1]))
     fig.tight_layout()
     return fig
@@ -238,13 +265,24 @@ def product_label(pairs, degrees=False):
     return "$" + r"\,".join(factors) + "$"
 
 
-def plot_fixed_vs_current(steps, degrees=False, size=3.6):
+def style_legend(fig, entries):
+    """A figure legend that explains the frame styles: `entries` is [(role, text), ...]."""
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color="0.2", linewidth=2, alpha=FRAME_STYLES[role]["alpha"],
+                      linestyle=FRAME_STYLES[role]["linestyle"]) for role, _ in entries]
+    return fig.legend(handles, [text for _, text in entries], loc="lower center",
+                      ncol=len(entries), fontsize=9, frameon=False, handlelength=3)
+
+
+def plot_fixed_vs_current(steps, degrees=False, size=4.2):
     """The same axis/angle list applied about current axes and about fixed axes.
 
     Left: every step about the current frame (post-multiply,
     R = R_1 R_2 ... R_n); right: every step about the fixed frame (pre-multiply,
-    R = R_n ... R_2 R_1). Each panel shows frame 0 faded, the intermediate frames
-    thin and the end frame solid, so the different end frames are side by side.
+    R = R_n ... R_2 R_1). Each panel shows frame 0 faded and dashed, the intermediate
+    frames dash-dotted and labelled with their number, and the end frame solid, with a
+    legend that says so; the different end frames are side by side.
 
     Parameters
     ----------
@@ -262,7 +300,7 @@ def plot_fixed_vs_current(steps, degrees=False, size=3.6):
     pairs = [tuple(step)[:2] for step in steps]
     if not pairs:
         raise ValueError("plot_fixed_vs_current needs at least one (axis, angle) pair")
-    fig = plt.figure(figsize=(2 * size, size + 0.5))
+    fig = new_figure(2 * size, size + 0.7)
     for col, frame in enumerate(("current", "fixed")):
         seq = check_steps([(axis, angle, frame) for axis, angle in pairs], degrees)
         order = pairs if frame == "current" else pairs[::-1]
@@ -270,9 +308,16 @@ def plot_fixed_vs_current(steps, degrees=False, size=3.6):
         title = f"about {frame} axes ({verb}-multiply)\nR = {product_label(order, degrees)}"
         ax = new_axes3d(fig.add_subplot(1, 2, col + 1, projection="3d"), title=title)
         frames = cumulative_frames(seq, degrees)
-        draw_frame(ax, frames[0], label=0, alpha=0.3, length=0.8, linestyle="--")
-        for R in frames[1:-1]:
-            draw_frame(ax, R, alpha=0.25, length=0.7)
-        draw_frame(ax, frames[-1], label=len(seq))
-    fig.subplots_adjust(left=0.0, right=0.95, bottom=0.02, top=0.86, wspace=0.15)
+        draw_frame(ax, frames[0], label=0, **FRAME_STYLES["before"])
+        for i, R in enumerate(frames[1:-1], start=1):
+            draw_frame(ax, R, label=i, **FRAME_STYLES["between"])
+        draw_frame(ax, frames[-1], label=len(seq), **FRAME_STYLES["after"])
+    n = len(pairs)
+    entries = [("before", "frame 0 (start)")]
+    if n > 1:
+        between = "frame 1" if n == 2 else f"frames 1-{n - 1}"
+        entries.append(("between", f"{between} (on the way)"))
+    entries.append(("after", f"frame {n} (end)"))
+    style_legend(fig, entries)
+    fig.subplots_adjust(left=0.0, right=0.96, bottom=0.1, top=0.88, wspace=0.1)
     return fig

@@ -11,13 +11,15 @@ one the same way at ``theta = ±pi/2``.
 :func:`gimbal_explorer` draws this with sliders (ipywidgets); :func:`plot_gimbal_lock` is the
 static grid of panels for a page that must not change.
 """
+import base64
+
 import numpy as np
 import matplotlib.pyplot as plt
 
 import rotlib as rl
-from rotlib.plot.frames import draw_frame, new_axes3d
+from rotlib.plot.frames import draw_frame, new_axes3d, new_figure
 
-__all__ = ["gimbal_axes", "draw_gimbal", "plot_gimbal_lock", "gimbal_explorer"]
+__all__ = ["gimbal_axes", "draw_gimbal", "plot_gimbal_lock", "explorer_figure", "gimbal_explorer"]
 
 # convention -> (forward map, the three rotation axes as (axis letter, frame label))
 _CONVENTIONS = {
@@ -155,7 +157,7 @@ def plot_gimbal_lock(pairs=((90, -30), (0, 60), (-90, 150)), thetas=(0, 45), con
     if not pairs or not thetas:
         raise ValueError("need at least one (phi, psi) pair and one theta")
     # fixed margins, not a layout engine: a layout pass would draw every 3D panel twice
-    fig = plt.figure(figsize=(3.4 * len(pairs), 3.4 * len(thetas) + 0.7))
+    fig = new_figure(3.4 * len(pairs), 3.4 * len(thetas) + 0.7)
     fig.subplots_adjust(left=0.02, right=0.96, bottom=0.7 / fig.get_figheight(), top=0.9,
                         wspace=0.15, hspace=0.2)
     for r, theta in enumerate(thetas):
@@ -170,20 +172,54 @@ def plot_gimbal_lock(pairs=((90, -30), (0, 60), (-90, 150)), thetas=(0, 45), con
     return fig
 
 
+#: Slider start values (degrees): phi, psi, and theta per convention (at gimbal lock).
+_START = {"phi": 60.0, "psi": 30.0, "theta": {"zyz": 0.0, "rpy": 90.0}}
+
+
+def explorer_figure(phi, theta, psi, convention="zyz"):
+    """The explorer's picture for one slider setting (degrees): frame, axes and legend.
+
+    Parameters
+    ----------
+    phi, theta, psi : float
+        Angles in degrees.
+    convention : {"zyz", "rpy"}
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig = new_figure(5.4, 5.0)
+    ax = new_axes3d(fig.add_subplot(projection="3d"), limits=AXIS_REACH)
+    draw_gimbal(ax, phi, theta, psi, convention=convention, degrees=True)
+    ax.legend(loc="lower left", fontsize=8)
+    return fig
+
+
 def _explorer_plot(convention):
     """The function the sliders call: one fresh figure per slider move."""
     def show(phi, theta, psi):
-        fig = plt.figure(figsize=(6, 5.6))
-        ax = new_axes3d(fig.add_subplot(projection="3d"), limits=AXIS_REACH)
-        draw_gimbal(ax, phi, theta, psi, convention=convention, degrees=True)
-        ax.legend(loc="lower left", fontsize=8)
+        explorer_figure(phi, theta, psi, convention)
         plt.show()
     return show
+
+
+def _png(fig):
+    """The PNG bytes of `fig` (closed afterwards), as the notebook's inline backend draws it."""
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", metadata={"Software": None})
+    plt.close(fig)
+    return buf.getvalue()
 
 
 def gimbal_explorer(convention="zyz"):
     """Sliders for phi, theta, psi (degrees) that redraw the frame and the rotation axes.
 
+    The widget's stored output carries a picture of its start setting: a front end that
+    cannot show widgets (an untrusted notebook, a static page, no kernel) shows that
+    picture and a line saying how to get the sliders, instead of the widget's text.
     Without ipywidgets, prints one line saying so and shows :func:`plot_gimbal_lock`.
 
     Parameters
@@ -201,11 +237,25 @@ def gimbal_explorer(convention="zyz"):
     except ImportError:
         print("ipywidgets is not installed: showing the static panels instead of sliders.")
         return plot_gimbal_lock(convention=convention)
-    theta_start = 0.0 if convention == "zyz" else 90.0
+    start = dict(phi=_START["phi"], theta=_START["theta"][convention], psi=_START["psi"])
+    still = explorer_figure(**start, convention=convention)
+    still.text(0.5, 0.02, "A picture of the sliders' start: run this cell to move them.",
+               ha="center", fontsize=9, style="italic")
+    picture = base64.b64encode(_png(still))
+
+    class Explorer(widgets.interactive):
+        def _repr_mimebundle_(self, **kwargs):
+            # the sliders where widgets work; elsewhere the start picture and a sentence
+            bundle = super()._repr_mimebundle_(**kwargs)
+            bundle["image/png"] = picture.decode("ascii")
+            bundle["text/plain"] = ("Sliders for phi, theta, psi: run this cell in a "
+                                    "running notebook to move them.")
+            return bundle
+
     slider = dict(min=-180.0, max=180.0, step=5.0, continuous_update=False)
-    return widgets.interactive(
+    return Explorer(
         _explorer_plot(convention),
-        phi=widgets.FloatSlider(value=60.0, description="φ (deg)", **slider),
-        theta=widgets.FloatSlider(value=theta_start, description="θ (deg)", **slider),
-        psi=widgets.FloatSlider(value=30.0, description="ψ (deg)", **slider),
+        phi=widgets.FloatSlider(value=start["phi"], description="φ (deg)", **slider),
+        theta=widgets.FloatSlider(value=start["theta"], description="θ (deg)", **slider),
+        psi=widgets.FloatSlider(value=start["psi"], description="ψ (deg)", **slider),
     )
