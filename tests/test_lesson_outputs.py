@@ -72,20 +72,27 @@ def test_widget_outputs_carry_a_picture():
                 assert "image/png" in data, f"{path.name} cell {n}: a widget without a picture"
 
 
-SOLUTION = re.compile(r"<details><summary>Solution</summary>.*?```python\n(.*?)```.*?</details>",
-                      re.S)
+FENCE = re.compile(r"```python\n(.*?)```", re.S)
 
 
 def tasks(nb):
-    """(answer cell index, check cell index, solution source) of each "your turn" task:
-    a Markdown cell with a solution, then the answer cell, then the check cell."""
+    """(answer index, check index, solution code) of each "your turn" task: the answer cell
+    (tagged ``your-turn``, a placeholder ``= None``), the check cell (one call of a course
+    checker), then the solution (Markdown, a <details> block with one ```python fence). A
+    "find the error" task also defines the wrong answer it asks about as ``classmate_Tn``.
+    (The convention of tests/test_lessons_b.py, for lessons 04-06.)"""
     found = []
     for n, cell in enumerate(nb.cells):
-        if cell.cell_type == "markdown" and "Your turn" in cell.source:
-            match = SOLUTION.search(cell.source)
-            assert match, f"cell {n}: a task without a <details> solution"
-            found.append((n + 1, n + 2, match.group(1)))
+        if "your-turn" in cell.metadata.get("tags", []):
+            check, solution = nb.cells[n + 1], nb.cells[n + 2]
+            assert check.cell_type == "code" and check.source.startswith("check_"), check.source
+            assert solution.source.startswith("<details><summary>Solution</summary>"), n + 2
+            found.append((n, n + 1, FENCE.search(solution.source).group(1)))
     return found
+
+
+def stream_text(cell):
+    return "".join(o.get("text", "") for o in cell.outputs if o.output_type == "stream")
 
 
 @pytest.mark.parametrize("name", LESSONS_WITH_TASKS)
@@ -94,25 +101,34 @@ def test_every_lesson_has_three_tasks_stored_unanswered(name):
     found = tasks(nb)
     assert len(found) >= 3
     for answer, check, _ in found:
-        assert "None" in nb.cells[answer].source, f"cell {answer}: not stored unanswered"
-        assert "check_" in nb.cells[check].source, f"cell {check}: not a check"
-        text = "".join(o.get("text", "") for o in nb.cells[check].outputs)
+        assert re.search(r"^\w+ = None\b", nb.cells[answer].source, re.M), nb.cells[answer].source
+        text = stream_text(nb.cells[check])
         assert text.startswith("✘ Not answered yet."), f"cell {check}: stored {text!r}"
 
 
 @pytest.mark.parametrize("name", LESSONS_WITH_TASKS)
-def test_the_solutions_pass_their_checks(name):
+def test_solutions_pass_and_the_classmates_answers_fail(name):
     from nbclient import NotebookClient
 
     nb = lesson(name)
     found = tasks(nb)
-    for answer, _, solution in found:
-        # the solution replaces the placeholder line ("... = None  # your answer")
-        lines = nb.cells[answer].source.splitlines()
-        (blank,) = [i for i, line in enumerate(lines) if re.match(r"\w+ = None\b", line)]
-        nb.cells[answer].source = "\n".join(lines[:blank] + [solution] + lines[blank + 1:])
+    judged = []                                   # (check cell, its answer is right)
+    for answer, check, solution in reversed(found):
+        nb.cells[answer].source += "\n" + solution   # the task's own lines, then the solution
+        judged.append((nb.cells[check], True))
+        classmate = re.search(r"^classmate_T\d+\b", nb.cells[answer].source, re.M)
+        if classmate:                             # the same check, on the wrong answer
+            call = nb.cells[check].source
+            first = re.match(r"check_\w+\((\w+)", call).group(1)
+            wrong = nbformat.v4.new_code_cell(call.replace(first, classmate.group(0), 1))
+            nb.cells.insert(check + 1, wrong)
+            judged.append((wrong, False))
+    assert sum(not right for _, right in judged) >= 1      # at least one "find the error"
     NotebookClient(nb, timeout=120, kernel_name="python3",
                    resources={"metadata": {"path": str(ROOT / "notebooks")}}).execute()
-    for _, check, _ in found:
-        text = "".join(o.get("text", "") for o in nb.cells[check].outputs)
-        assert text.startswith("✔ Correct."), f"cell {check}: {text!r}"
+    for cell, right in judged:
+        verdict = stream_text(cell)
+        if right:
+            assert verdict.startswith("✔ Correct."), (cell.source, verdict)
+        else:
+            assert verdict.startswith("✘") and "Not answered" not in verdict, (cell.source, verdict)
