@@ -1,4 +1,4 @@
-"""Lessons 04-06 as shipped: the standard kernelspec, no timings or scripts in the stored
+"""The lessons as shipped: the standard kernelspec, no timings or scripts in the stored
 outputs, and "your turn" tasks that are unanswered as stored and whose solutions pass.
 
 A task is four cells: the task (Markdown), the answer cell (tagged ``your-turn``, holding a
@@ -14,7 +14,7 @@ import pytest
 from nbclient import NotebookClient
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-LESSONS = sorted(ROOT.glob("notebooks/0[4-6]_*.ipynb"))
+LESSONS = sorted(ROOT.glob("notebooks/0*.ipynb"))
 KERNELSPEC = {"name": "python3", "display_name": "Python 3 (ipykernel)", "language": "python"}
 FENCE = re.compile(r"```python\n(.*?)```", re.S)
 
@@ -53,7 +53,10 @@ def test_metadata_is_standard_and_outputs_are_static(path):
         assert "execution" not in cell.metadata, cell.get("id")
     text = path.read_text()
     assert "<script" not in text and "application/javascript" not in text
-    assert "application/vnd.jupyter.widget-view+json" not in text   # no widget without a picture
+    for cell in nb.cells:                   # a widget shows its picture where it cannot run
+        for out in cell.get("outputs", []):
+            if "application/vnd.jupyter.widget-view+json" in out.get("data", {}):
+                assert "image/png" in out["data"], cell.get("id")
 
 
 @pytest.mark.parametrize("path", LESSONS, ids=lambda p: p.name)
