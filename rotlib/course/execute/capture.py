@@ -5,7 +5,13 @@ It runs in the pytest process, never in the student's kernel. Given ``--rotlib-p
 are probes), it wraps nbval's ``IPyNbCell.runtest`` and appends one JSON line per cell to the
 results file as soon as the cell ends: its outcome (``passed``, ``error``, ``timeout``), the
 exception name, and, for probe cells only, the text printed on stdout. The kernel cannot write
-that file (Landlock confines it to its own folder).
+that file: it sees only its own ``kernel`` subfolder (bubblewrap's mount namespace, and
+Landlock), never the folder of the records.
+
+It also starts the kernel (:func:`_launch_kernel`): in bubblewrap's namespaces as a new
+process where :mod:`.isolation` found them usable, else forked from this warm process; and it
+makes jupyter_client speak to the kernel over unix sockets in the kernel's folder (ZMQ's
+``ipc`` transport) instead of localhost TCP, which every process of the machine could reach.
 
 A watchdog thread polls the kernel process: when it dies (``os._exit``, a segfault, a killed
 process) the plugin records ``kernel died`` at once and ends the run, instead of waiting for
@@ -14,10 +20,11 @@ the watchdog records the timeout and ends the run too.
 """
 import json
 import os
+import subprocess
 import threading
 import time
 
-from . import sandbox
+from . import isolation, sandbox
 
 _MAX_PROBE_OUTPUT = 1 << 20  # a probe prints one line; more than 1 MB is not an answer
 _EXIT_KERNEL_GONE = 3
@@ -70,8 +77,8 @@ def pytest_configure(config):
     from jupyter_client.provisioning import local_provisioner
     from nbval import kernel, plugin
     kernel.RunningKernel._ensure_iopub_up = _ensure_iopub_up
-    if plan.get("fork_kernel"):
-        local_provisioner.launch_kernel = _launch_kernel
+    kernel.KernelManager = _ipc_kernel_manager(os.path.join(plan["kernel_dir"], "ipc"))
+    local_provisioner.launch_kernel = _launch_kernel
     _wrap(plugin.IPyNbFile, "setup", _file_setup)
     _wrap(plugin.IPyNbFile, "teardown", _file_teardown)
     _wrap(plugin.IPyNbCell, "runtest", _cell_runtest)
@@ -101,8 +108,32 @@ def _file_teardown(nbfile, original):
 
 
 def _launch_kernel(cmd, env=None, cwd=None, **kwargs):
-    """jupyter_client's launcher, forking this (warm) process for the grader's kernel."""
-    return sandbox.fork_kernel(cmd, env if env is not None else dict(os.environ), cwd)
+    """jupyter_client's launcher: the kernel in bubblewrap (a new process), or forked from
+    this (warm) process; either way with the plan's minimal environment only."""
+    plan = _state.plan
+    how, kernel_env = plan["isolation"], plan["kernel_env"]
+    if not how.startswith("bwrap"):
+        if plan.get("fork_kernel"):
+            return sandbox.fork_kernel(cmd, kernel_env, cwd)
+        return subprocess.Popen(cmd, env=kernel_env, cwd=cwd, stdin=subprocess.DEVNULL,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                start_new_session=True)
+    if plan.get("uid") is not None:  # the kernel's user must read its connection file
+        os.chown(cmd[cmd.index("-f") + 1], plan["uid"], plan["uid"])
+    argv = isolation.bwrap_argv(how, plan["kernel_dir"], cmd, kernel_env)
+    return subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+
+
+def _ipc_kernel_manager(prefix):
+    """nbval's KernelManager, with ZMQ over unix sockets ``prefix-1`` ... ``prefix-5``."""
+    from jupyter_client.manager import KernelManager
+
+    class IpcKernelManager(KernelManager):
+        def __init__(self, **kwargs):
+            super().__init__(transport="ipc", ip=prefix, **kwargs)
+
+    return IpcKernelManager
 
 
 def _ensure_iopub_up(running_kernel):

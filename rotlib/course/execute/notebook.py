@@ -28,6 +28,11 @@ from ..author.format import announced_role  # noqa: E402
 
 KERNEL_NAME = "rotlib-grader"
 
+TRANSLATION_TIMEOUT = 10.0
+"""CPU seconds the translation of one submission's IPython syntax may take."""
+MAX_SUBMISSION = 32 << 20
+"""Largest submitted file read as a notebook (a notebook of the course is ~100 KB)."""
+
 
 @dataclass
 class Part:
@@ -60,9 +65,22 @@ class Graded:
         never runs, so it cannot call anything and is left out."""
         return "\n".join(python for _, python in self._python_cells)
 
+    def translate(self, worker, timeout=TRANSLATION_TIMEOUT):
+        """Translate the student's cells in `worker` (a child with a CPU-time and memory
+        limit, :func:`~.worker.translate_job`); if that fails, each cell is scanned as it
+        is (magic lines are then skipped by the scan)."""
+        sources = [source for _, source in self.student_cells]
+        python = worker.run({"translate": sources, "timeout": timeout}).get("python")
+        if python is None:
+            python = [_compiles(source) for source in sources]
+        self._translated = python
+
     @functools.cached_property
     def _python_cells(self):
-        cells = ((number, _as_python(source)) for number, source in self.student_cells)
+        translated = getattr(self, "_translated", None)
+        if translated is None:  # not translated by a worker: here (trusted input only)
+            translated = [as_python(source) for _, source in self.student_cells]
+        cells = zip((number for number, _ in self.student_cells), translated)
         return [(number, python) for number, python in cells if python]
 
     def cell_of_line(self, line):
@@ -75,21 +93,30 @@ class Graded:
         return None, line
 
 
-def _as_python(source, depth=0):
+def _compiles(source):
+    """`source` if it is Python as it is, else "" (a cell the translation could not do)."""
+    try:
+        ast.parse(source)
+        return source
+    except (SyntaxError, ValueError, RecursionError, MemoryError):
+        return ""
+
+
+def as_python(source, depth=0):
     """`source` (IPython syntax) as Python, followed by the Python inside its magics; ""
     if it does not compile."""
     from IPython.core.inputtransformer2 import TransformerManager
     try:
         python = TransformerManager().transform_cell(source)
         tree = ast.parse(python)
-    except (SyntaxError, ValueError):
+    except (SyntaxError, ValueError, RecursionError):
         return ""
     inner = []
     for node in ast.walk(tree):
         if (depth < 3 and isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
                 and node.func.attr in ("run_line_magic", "run_cell_magic")):
             args = [a.value for a in node.args[1:] if isinstance(a, ast.Constant)]
-            inner += [_as_python(str(a), depth + 1) for a in args]
+            inner += [as_python(str(a), depth + 1) for a in args]
     return "\n".join([python, *filter(None, inner)])
 
 
@@ -103,9 +130,11 @@ def read_submission(data):
     Raises
     ------
     Unreadable
-        With a short status: ``empty file``, ``not JSON``, ``not a notebook``,
-        ``invalid notebook``.
+        With a short status: ``file too large``, ``empty file``, ``not JSON``,
+        ``not a notebook``, ``invalid notebook``.
     """
+    if len(data) > MAX_SUBMISSION:
+        raise Unreadable(f"file too large (over {MAX_SUBMISSION >> 20} MB)")
     if not data.strip():
         raise Unreadable("empty file")
     try:
@@ -174,10 +203,36 @@ def _probe_positions(roles, parts):
     return positions
 
 
+PROBE_GUARD = """\
+# rotlib: the probe speaks for itself (the student's hooks and streams are put aside)
+def __rotlib_guard():
+    import sys, threading
+    from ipykernel.kernelapp import IPKernelApp
+    shell = get_ipython()
+    for hooks in shell.events.callbacks.values():
+        hooks.clear()
+    shell.ast_transformers.clear()
+    sys.settrace(None)
+    sys.setprofile(None)
+    threading.settrace(None)
+    threading.setprofile(None)
+    sys.stdout, sys.stderr = getattr(IPKernelApp, "rotlib_streams", (sys.stdout, sys.stderr))
+    sys.displayhook = shell.displayhook
+__rotlib_guard()
+del __rotlib_guard
+"""
+"""Run first in every probe cell: no ``post_run_cell`` hook of the student's can print after
+the probe, nor a replaced ``sys.stdout`` swallow or rewrite its line. The grader takes the
+*first* marker line of the cell (:func:`rotlib.course.grade.verdict._emitted`), and the
+marker is new for every run and appears nowhere the kernel can read before the probe runs
+(the graded notebook is outside its folder)."""
+
+
 def probe_source(part, marker):
-    """The probe cell for `part`: code that runs the student's answer (a function on the
-    instructor's hidden inputs) and prints `marker` + JSON of the values."""
-    return part.plan.emit_code(part.hidden, marker)
+    """The probe cell for `part`: :data:`PROBE_GUARD`, then code that runs the student's
+    answer (a function on the instructor's hidden inputs) and prints `marker` + JSON of the
+    values."""
+    return PROBE_GUARD + part.plan.emit_code(part.hidden, marker)
 
 
 def build(submission, parts, marker):

@@ -1,18 +1,23 @@
-"""Containment for a student's kernel: Landlock, scratch folders, process-tree kill.
+"""Containment for a student's kernel: limits, Landlock, process-tree kill.
 
 The grader runs every submission in a fresh scratch folder under the system temp folder. The
 student's kernel is started by :func:`kernel_main` (the ``argv`` of the kernelspec the grader
-writes), which confines it with Landlock before ipykernel starts:
+writes), inside bubblewrap's namespaces where :mod:`.isolation` found them usable. Before
+ipykernel starts, and before any student code, it
 
-- it may write only inside its own scratch folder (and ``/dev/null``), files of at most
-  :data:`MAX_FILE` bytes, and use at most :data:`MAX_MEMORY` bytes of memory;
-- it may read only what Python, numpy and rotlib need (the interpreter's prefix, system
-  libraries, ``/etc``, ``/proc``, ``/sys``, the rotlib package) and its scratch folder: not the
-  exercise sources, not the other submissions, not the grader's output folder;
-- it may not signal processes outside its sandbox (Landlock ABI >= 6).
+- drops to its own unprivileged uid (:func:`drop_privileges`, root grader with bubblewrap);
+- sets hard resource limits it cannot raise again (:func:`kernel_limits`): memory
+  (:data:`MAX_MEMORY`), file size (:data:`MAX_FILE`), processes (:data:`MAX_PROCESSES`), CPU
+  time (the notebook's timeout), open files, no core dumps;
+- confines itself with Landlock: it may write only inside its own scratch folder (and
+  ``/dev/null``), read only what Python, numpy and rotlib need (the interpreter's prefix,
+  system libraries, ``/etc``, ``/proc``, ``/sys``, the rotlib package) and its scratch
+  folder, may not signal processes outside its sandbox (ABI >= 6) nor use TCP (ABI >= 4:
+  the grader speaks to it over unix sockets).
 
-Landlock is a Linux security module usable without privileges; where it is missing the kernel
-runs unconfined and the grader says so in the status (:func:`landlock_abi` tells in advance).
+Inside bubblewrap Landlock is a second wall; without it, Landlock is the only one. Landlock is
+a Linux security module usable without privileges; where it is missing the kernel runs
+unconfined and the grader says so (:func:`landlock_abi` tells in advance).
 """
 import ctypes
 import os
@@ -33,12 +38,18 @@ _PR_SET_PDEATHSIG = 1
 _EXECUTE, _WRITE_FILE, _READ_FILE, _READ_DIR = 1 << 0, 1 << 1, 1 << 2, 1 << 3
 _READ = _READ_FILE | _READ_DIR
 _SCOPE_SIGNAL = 1 << 1  # ABI 6: no signals to processes outside the domain
+_SCOPE_ABSTRACT_UNIX = 1 << 0  # ABI 6: no abstract unix sockets outside the domain
+_NET_TCP = (1 << 0) | (1 << 1)  # ABI 4: bind and connect TCP (no rule: neither allowed)
 
 MAX_MEMORY = 4 << 30
 """Address-space limit of a student's kernel (and of the pytest process that collects its
 output): a runaway allocation fails with MemoryError instead of starving the machine."""
 MAX_FILE = 256 << 20
 """Largest file a student's kernel may write (its scratch folder is deleted afterwards)."""
+MAX_PROCESSES = 256
+"""Processes and threads a student's kernel may have (its own uid's count, with bubblewrap)."""
+MAX_OPEN_FILES = 1024
+"""Open file descriptors of a student's kernel."""
 MAX_CELL_OUTPUT = 10 << 20
 """Characters of output a cell may print (beyond, dropped): a print in an endless loop would
 otherwise bury the grader's process in gigabytes of output before the cell times out."""
@@ -106,8 +117,9 @@ def restrict(rules):
         raise OSError("Landlock is not available in this Linux kernel")
     everything = _fs_access(abi)
     rights = {"d": _READ_DIR, "r": _READ, "rx": _READ | _EXECUTE, "rw": everything & ~_EXECUTE}
-    attr = _RulesetAttr(everything, 0, _SCOPE_SIGNAL if abi >= 6 else 0)
-    size = ctypes.sizeof(_RulesetAttr) if abi >= 6 else 8
+    scoped = _SCOPE_SIGNAL | _SCOPE_ABSTRACT_UNIX if abi >= 6 else 0
+    attr = _RulesetAttr(everything, _NET_TCP if abi >= 4 else 0, scoped)
+    size = 24 if abi >= 6 else 16 if abi >= 4 else 8  # the struct as this ABI knows it
     fd = _check(_libc.syscall(_SYS_CREATE_RULESET, ctypes.byref(attr), ctypes.c_size_t(size),
                               ctypes.c_uint32(0)), "landlock_create_ruleset")
     try:
@@ -145,24 +157,44 @@ def kernel_rules(scratch):
     rules += [(p, "r") for p in ["/etc", "/proc", "/sys", "/dev/urandom", "/dev/random",
                                  "/dev/zero", rotlib_dir]]
     rules += [(p, "rw") for p in ["/dev/null", scratch]]
-    # imports search PYTHONPATH folders: let them be listed, their files stay unreadable
-    rules += [(p, "d") for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
     return rules
 
 
-def limit_resources(file_size=False):
-    """Cap this process's memory (:data:`MAX_MEMORY`) and, with `file_size`, the size of
-    the files it writes (:data:`MAX_FILE`)."""
+def limit_resources():
+    """Cap this process's memory at :data:`MAX_MEMORY` (the grader's pytest process: a
+    runaway collection of output fails alone)."""
+    _set_limits({"RLIMIT_AS": MAX_MEMORY}, hard=False)
+
+
+def kernel_limits(cpu_seconds):
+    """The student's kernel's hard limits: memory, file size, processes, open files, no core
+    dumps, and `cpu_seconds` of CPU time. Soft and hard values are equal: without
+    CAP_SYS_RESOURCE (which a kernel never has) no limit can be raised again."""
+    _set_limits({"RLIMIT_AS": MAX_MEMORY, "RLIMIT_FSIZE": MAX_FILE, "RLIMIT_CORE": 0,
+                 "RLIMIT_NPROC": MAX_PROCESSES, "RLIMIT_NOFILE": MAX_OPEN_FILES,
+                 "RLIMIT_CPU": max(1, int(cpu_seconds))}, hard=True)
+
+
+def _set_limits(limits, hard):
+    """Set each ``{name: value}`` resource limit (soft; also hard with `hard`), never above
+    a hard limit already in place."""
     import resource
-    limits = [(resource.RLIMIT_AS, MAX_MEMORY)] + [(resource.RLIMIT_FSIZE, MAX_FILE)] * file_size
-    for which, value in limits:
-        soft, hard = resource.getrlimit(which)
-        if hard != resource.RLIM_INFINITY:
-            value = min(value, hard)
-        try:
-            resource.setrlimit(which, (value, hard))
-        except (ValueError, OSError):
-            pass
+    for name, value in limits.items():
+        which = getattr(resource, name)
+        _, old_hard = resource.getrlimit(which)
+        if old_hard != resource.RLIM_INFINITY:
+            value = min(value, old_hard)
+        resource.setrlimit(which, (value, value if hard else old_hard))
+
+
+def drop_privileges(uid):
+    """Become `uid` (and gid `uid`, no supplementary groups) for good: every capability goes
+    with uid 0. Refuses to go on if any id is still 0 afterwards."""
+    os.setgroups([])
+    os.setresgid(uid, uid, uid)
+    os.setresuid(uid, uid, uid)
+    if 0 in os.getresuid() + os.getresgid() or os.getgroups():
+        raise OSError(f"could not drop to uid {uid}")
 
 
 def cap_cell_output(limit=MAX_CELL_OUTPUT):
@@ -185,16 +217,23 @@ def cap_cell_output(limit=MAX_CELL_OUTPUT):
 
 
 def kernel_main(argv=None):
-    """Kernelspec entry point: ``python -m rotlib.course.execute.sandbox SCRATCH -f CONNECTION_FILE``.
+    """Kernelspec entry point:
+    ``python -m rotlib.course.execute.sandbox SCRATCH SETTINGS -f CONNECTION_FILE``.
 
-    Confines the process to `SCRATCH` with :func:`restrict` (unconfined with a note on stderr
-    if Landlock is missing), then runs ipykernel in this same process.
+    ``SETTINGS`` is JSON: ``{"uid": int or null, "cpu": seconds}``. Drops to ``uid`` if
+    given, sets :func:`kernel_limits`, confines the process to `SCRATCH` with
+    :func:`restrict` (unconfined with a note on stderr if Landlock is missing), then runs
+    ipykernel in this same process.
     """
+    import json
     argv = sys.argv[1:] if argv is None else argv
-    scratch, kernel_args = os.path.realpath(argv[0]), argv[1:]
+    scratch, settings, kernel_args = os.path.realpath(argv[0]), json.loads(argv[1]), argv[2:]
+    if settings.get("uid") is not None:
+        drop_privileges(settings["uid"])
     from ipykernel import kernelapp  # before Landlock: imports need no write access anyway
-    limit_resources(file_size=True)
+    kernel_limits(settings.get("cpu", 3600))
     cap_cell_output()
+    keep_streams(kernelapp.IPKernelApp)
     try:
         restrict(kernel_rules(scratch))
     except OSError as exc:
@@ -204,9 +243,23 @@ def kernel_main(argv=None):
     kernelapp.launch_new_instance()
 
 
+def keep_streams(app_class):
+    """Keep the kernel's own ``sys.stdout`` and ``sys.stderr`` (as ``app_class.rotlib_streams``)
+    once ipykernel has made them, so that the grader's probe can print through them even if
+    the student's code replaced them."""
+    init_io = app_class.init_io
+
+    def init_and_keep(app):
+        init_io(app)
+        app_class.rotlib_streams = (sys.stdout, sys.stderr)
+
+    app_class.init_io = init_and_keep
+
+
 def fork_kernel(cmd, env, cwd):
-    """Start the kernel of `cmd` (``[python, "-m", "rotlib.course.execute.sandbox", SCRATCH, ...]``)
-    by forking this process instead of starting a new Python.
+    """Start the kernel of `cmd` (``[python, "-m", "rotlib.course.execute.sandbox", SCRATCH,
+    SETTINGS, ...]``) by forking this process instead of starting a new Python (only where
+    bubblewrap is not used: its kernels are new processes in new namespaces).
 
     In a grading worker ipykernel, numpy and rotlib are already imported, so the fork saves
     the second or so a fresh interpreter spends importing them. The child leaves this
@@ -243,11 +296,10 @@ def fork_kernel(cmd, env, cwd):
             import tempfile
             tempfile.tempdir = None  # the kernel's temp folder is the one of `env`
             os.chdir(cwd)
-            kernel_main(list(cmd[3:]))
-        except BaseException:  # noqa: BLE001 -- leave a trace where the grader can read it
-            import traceback
-            with open(os.path.join(cmd[3], "kernel-error.txt"), "w") as f:
-                f.write(traceback.format_exc())
+        except BaseException:  # noqa: BLE001 -- the child must never return
+            os._exit(1)
+        try:
+            run_kernel(list(cmd[3:]))
         finally:
             os._exit(0)
     os.close(ready_w)
@@ -355,5 +407,105 @@ def _reap():
             return
 
 
+_FS_IOC_GETFLAGS, _FS_IOC_SETFLAGS = 0x80086601, 0x40086602
+_FS_IMMUTABLE_FL, _FS_APPEND_FL = 0x10, 0x20
+
+
+def scratch_folder():
+    """A context manager: a fresh folder under the system temp folder (a ``Path``), removed
+    with :func:`remove_tree` afterwards, whatever a kernel did to its contents."""
+    import contextlib
+    import tempfile
+    from pathlib import Path
+
+    @contextlib.contextmanager
+    def folder():
+        path = tempfile.mkdtemp(prefix="rotlib-grade-")
+        try:
+            yield Path(path)
+        finally:
+            remove_tree(path)
+
+    return folder()
+
+
+def remove_tree(path):
+    """Remove the folder `path` and everything in it; never raises, never follows a link.
+
+    A student's kernel may leave files and folders of mode 000, device nodes, FIFOs, and as
+    root (without bubblewrap) immutable or append-only files (``chattr +i``): each is made
+    removable (mode, file flags) and removed. What still cannot be removed is left.
+    """
+    import shutil
+
+    def fix(function, name, exc_info):
+        for target in {name, os.path.dirname(name)}:
+            _make_removable(target)
+        try:
+            if os.path.isdir(name) and not os.path.islink(name):
+                shutil.rmtree(name, ignore_errors=True)
+            else:
+                os.unlink(name)
+        except OSError:
+            pass
+
+    for _ in range(2):
+        try:
+            shutil.rmtree(path, onerror=fix)
+        except OSError:
+            pass
+        if not os.path.lexists(path):
+            return
+
+
+def _make_removable(path):
+    """Clear the immutable and append-only flags of `path` and give its owner full rights
+    (only on a real file or folder: a link, device or FIFO is never opened)."""
+    import array
+    import fcntl
+    import stat
+    try:
+        mode = os.lstat(path).st_mode
+    except OSError:
+        return
+    if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)):
+        return
+    try:
+        os.chmod(path, 0o700)
+    except OSError:
+        pass
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC)
+    except OSError:
+        return
+    try:
+        flags = array.array("i", [0])  # the kernel reads and writes an int
+        fcntl.ioctl(fd, _FS_IOC_GETFLAGS, flags)
+        if flags[0] & (_FS_IMMUTABLE_FL | _FS_APPEND_FL):
+            flags[0] &= ~(_FS_IMMUTABLE_FL | _FS_APPEND_FL)
+            fcntl.ioctl(fd, _FS_IOC_SETFLAGS, flags)
+            os.chmod(path, 0o700)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+KERNEL_ERROR = "kernel-error.txt"
+"""The file in the scratch folder where a kernel that failed to start says why."""
+
+
+def run_kernel(argv):
+    """:func:`kernel_main`; if it raises, its traceback goes to :data:`KERNEL_ERROR` in the
+    scratch folder (``argv[0]``), where the grader reads it (with a size limit)."""
+    try:
+        kernel_main(argv)
+    except BaseException:  # noqa: BLE001 -- leave a trace where the grader can read it
+        import traceback
+        with open(os.path.join(argv[0], KERNEL_ERROR), "w") as f:
+            f.write(traceback.format_exc()[-2000:])
+        raise
+
+
 if __name__ == "__main__":
-    kernel_main()
+    run_kernel(sys.argv[1:])

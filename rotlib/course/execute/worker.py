@@ -7,11 +7,18 @@ child that calls ``pytest.main`` in the job's folder; the worker waits at most t
 timeout, then kills the child and every process left below itself (the kernel runs in its own
 session, but as an orphan it re-parents to the worker, so it is found), and answers one JSON
 line on stdout.
+
+A second kind of job, ``{"translate": [cell sources], "timeout": seconds}``, translates a
+student's IPython syntax to Python (for the forbidden-function scan) in a forked child with a
+CPU-time and memory limit: IPython's translation is quadratic in the number of magics, and a
+28 KB cell of them would otherwise cost the grader minutes.
+
+The worker itself starts with a minimal environment (:data:`WORKER_ENV`), so that not even
+``/proc/<worker>/environ`` holds the teacher's variables.
 """
 import json
 import os
 import select
-import shutil
 import signal
 import subprocess
 import sys
@@ -59,6 +66,44 @@ def _wait(pid, timeout):
 
 
 _current = {}  # the job running now, for _stop
+MAX_TRANSLATION = 16 << 20  # bytes of translated Python a submission may produce
+TRANSLATION_MEMORY = 1 << 30
+
+
+def translate_job(job):
+    """The Python of each cell of ``job["translate"]``, computed in a limited child; the
+    reply's ``python`` is None if it ran out of time, memory or room."""
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        code = 1
+        try:
+            os.close(read)
+            sandbox._set_limits({"RLIMIT_CPU": max(1, int(job["timeout"])),
+                                 "RLIMIT_AS": TRANSLATION_MEMORY}, hard=True)
+            from .notebook import as_python
+            data = json.dumps([as_python(c) for c in job["translate"]]).encode()
+            if len(data) <= MAX_TRANSLATION:
+                with os.fdopen(write, "wb") as out:
+                    out.write(data)
+                code = 0
+        finally:
+            os._exit(code)
+    os.close(write)
+    data, deadline, complete = bytearray(), time.monotonic() + job["timeout"] + 1, False
+    with os.fdopen(read, "rb", buffering=0) as pipe:
+        while len(data) <= MAX_TRANSLATION:
+            left = deadline - time.monotonic()
+            if left <= 0 or not select.select([pipe], [], [], left)[0]:
+                break
+            chunk = pipe.read(1 << 20)
+            if not chunk:
+                complete = True
+                break
+            data += chunk
+    code = _wait(pid, 5)[0] if complete else None
+    sandbox.kill_tree(os.getpid(), include_self=False)
+    return {"python": json.loads(data) if code == 0 else None}
 
 
 def run_job(job):
@@ -78,7 +123,7 @@ def _stop(signum, frame):
     """The grader is gone: kill the job's processes, remove its scratch folder, exit."""
     sandbox.kill_tree(os.getpid(), include_self=False)
     if _current.get("cwd"):
-        shutil.rmtree(_current["cwd"], ignore_errors=True)
+        sandbox.remove_tree(_current["cwd"])
     os._exit(1)
 
 
@@ -104,17 +149,31 @@ def serve():
     sys.stdout = sys.stderr
     print(json.dumps({"ready": True}), file=out, flush=True)
     for line in sys.stdin:
-        print(json.dumps(run_job(json.loads(line))), file=out, flush=True)
+        job = json.loads(line)
+        reply = translate_job(job) if "translate" in job else run_job(job)
+        print(json.dumps(reply), file=out, flush=True)
+
+
+WORKER_ENV = ("PATH", "PYTHONPATH", "LANG", "LC_ALL", "SYSTEMROOT", "ROTLIB_NO_LANDLOCK",
+              "ROTLIB_NO_BWRAP", "COVERAGE_PROCESS_START")
+"""The only variables of the grader's environment a worker inherits."""
+
+_slots, _slots_lock = set(), threading.Lock()
 
 
 class Worker:
-    """The grader's handle on one worker process."""
+    """The grader's handle on one worker process. Each live worker has its own `slot`
+    (0, 1, ...): its kernels' uid (:func:`.isolation.kernel_uid`)."""
 
     def __init__(self):
+        with _slots_lock:
+            self.slot = min(set(range(len(_slots) + 1)) - _slots)
+            _slots.add(self.slot)
+        env = {k: os.environ[k] for k in WORKER_ENV if k in os.environ}
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "rotlib.course.execute.worker"], stdin=subprocess.PIPE,
             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, bufsize=1,
-            start_new_session=True)  # Ctrl-C in the terminal reaches the grader only
+            start_new_session=True, env=env)  # Ctrl-C in the terminal reaches the grader only
         self._ready = threading.Event()
 
     def wait_ready(self):
@@ -139,6 +198,8 @@ class Worker:
         """Stop the worker and whatever still runs below it."""
         sandbox.kill_tree(self.proc.pid, reap=False)
         self.proc.wait()
+        with _slots_lock:
+            _slots.discard(self.slot)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
-from ..execute import sandbox
+from ..execute import isolation, sandbox
 from ..report.feedback import feedback_text
 from ..report.table import write_csv
 from .options import GRADER_VERSION
@@ -28,11 +28,12 @@ def grade_all(exercise, files, outdir, options, jobs):
         else:
             results[student] = saved
     progress = _Progress(len(files), len(results))
-    if not sandbox.landlock_abi():
-        print("grade: Landlock is not available: kernels run unconfined", file=sys.stderr)
+    if todo:
+        _say_isolation()
     try:
         for student, result, seconds in _run_parallel(exercise, todo, options, jobs):
             result["unsandboxed"] = not sandbox.landlock_abi()
+            result["isolation"] = isolation.mode()
             result["seconds"] = round(seconds, 3)
             store.save(student, files[student], result)
             results[student] = result
@@ -44,6 +45,18 @@ def grade_all(exercise, files, outdir, options, jobs):
     write_csv(outdir / "grades.csv", exercise, results.values())
     progress.summary(outdir)
     return True
+
+
+def _say_isolation():
+    """One line on the terminal: which protections the kernels have here, what is weaker."""
+    if not sandbox.landlock_abi():
+        print("grade: Landlock is not available: kernels run unconfined", file=sys.stderr)
+    weaker = isolation.weaker()
+    if weaker:
+        print(f"grade: WARNING: weaker isolation: {weaker}", file=sys.stderr)
+    else:
+        print(f"grade: isolation: {isolation.mode()} (each kernel in its own namespaces, "
+              "as its own unprivileged user, with hard limits)", file=sys.stderr)
 
 
 def _run_parallel(exercise, todo, options, jobs):

@@ -2,11 +2,11 @@
 import re
 import secrets
 import sys
-import tempfile
 from pathlib import Path
 
 from ..execute import notebook as graded_nb
 from ..execute.run import execute
+from ..execute.sandbox import scratch_folder
 
 
 def grade_file(exercise, student, path, options, worker):
@@ -18,16 +18,17 @@ def grade_file(exercise, student, path, options, worker):
         return _result(exercise, student, {}, str(exc), [], {})
     marker = "@@rotlib-" + secrets.token_hex(16) + "@@"
     graded = graded_nb.build(nb, exercise.parts, marker)
-    with tempfile.TemporaryDirectory(prefix="rotlib-grade-", ignore_cleanup_errors=True) as root:
-        records, reply = execute(graded, Path(root), options, worker)
+    with scratch_folder() as root:  # removed even if the kernel made it hard (chattr +i, 000)
+        records, reply = execute(graded, root, options, worker)
     return _judge(exercise, student, graded, marker, records, reply, options)
 
 
 
 def _emitted(stdout, marker):
-    """The JSON the probe printed after `marker` (its last such line), or None."""
+    """The JSON the probe printed after `marker` (the cell's first such line: whatever a
+    student's hook printed after the probe does not count), or None."""
     lines = [ln for ln in (stdout or "").splitlines() if ln.startswith(marker)]
-    return lines[-1][len(marker):] if lines else None
+    return lines[0][len(marker):] if lines else None
 
 
 def _judge(exercise, student, graded, marker, records, reply, options):
