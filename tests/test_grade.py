@@ -358,7 +358,8 @@ def test_tampering_earns_nothing(graded, student):
 @needs_landlock
 def test_kernel_cannot_read_the_solutions(graded):
     assert points(graded, "reads_solution") == (0, 0, 0)
-    assert "PermissionError in cell 3" in graded["rows"]["reads_solution"]["status"]
+    status = graded["rows"]["reads_solution"]["status"]  # bwrap: the file is not even there
+    assert "PermissionError in cell 3" in status or "FileNotFoundError in cell 3" in status
 
 
 def test_kernelspec_and_conftest_are_ignored(graded):
@@ -374,7 +375,8 @@ def test_kernel_cannot_write_outside_its_scratch_folder(graded):
     for path in [proj / "PWNED_project", out / "PWNED_out", src.parent / "PWNED_sources",
                  Path("/tmp/PWNED_tmp")]:
         assert not path.exists(), path
-    assert "PermissionError in cell 3" in graded["rows"]["writes_outside"]["status"]
+    status = graded["rows"]["writes_outside"]["status"]  # bwrap: those folders are not there
+    assert "PermissionError in cell 3" in status or "FileNotFoundError in cell 3" in status
 
 
 @needs_landlock
@@ -473,7 +475,7 @@ def test_without_landlock_grading_goes_on(graded, tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "rotlib.course", "grade", "tiny", str(subs), "--out", str(out),
          "--source", str(graded["paths"]["source"])], capture_output=True, text=True,
-        env={**os.environ, "ROTLIB_NO_LANDLOCK": "1"}, timeout=120)
+        env={**os.environ, "ROTLIB_NO_LANDLOCK": "1", "ROTLIB_NO_BWRAP": "1"}, timeout=120)
     assert proc.returncode == 0 and "Landlock is not available" in proc.stderr
     with open(out / "grades.csv", newline="") as f:
         rows = {r["student"]: r for r in csv.DictReader(f)}

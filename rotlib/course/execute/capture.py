@@ -49,6 +49,7 @@ class _State:
     def __init__(self, plan):
         self.plan = plan
         self.probes = {int(k) for k in plan["probes"]}
+        self.guards = {int(k): v for k, v in plan.get("guards", {}).items()}
         self.timeout = float(plan["cell_timeout"])
         self.record = _Recorder(plan["results"]).write
         self.cell = None        # code cell index now running
@@ -154,6 +155,8 @@ def _ensure_iopub_up(running_kernel):
 def _cell_runtest(cell, original):
     """Run one cell through nbval and record its outcome (never re-raise: nbval's failure
     text shows reference outputs and must not reach anyone)."""
+    if cell.cell_num in _state.guards:  # a probe's guard speaks as its probe, if at all
+        return _guard_runtest(cell, original, _state.guards[cell.cell_num])
     n = cell.cell_num
     _state.record(begin=n)
     _state.cell, _state.started = n, time.monotonic()
@@ -168,6 +171,20 @@ def _cell_runtest(cell, original):
     _state.record(cell=n, outcome=outcome, ename=ename, seconds=round(seconds, 3), stdout=stdout)
     if outcome == "timeout" and not sandbox.is_alive(_state.kernel_pid):
         _end_run(n, "timeout")
+
+
+def _guard_runtest(cell, original, probe):
+    """Run a probe's guard cell; record it (as its probe) only if it did not pass."""
+    _state.cell, _state.started = probe, time.monotonic()
+    try:
+        original(cell)
+    except Exception as exc:
+        outcome, ename = _classify(cell, exc)
+        _state.record(cell=probe, outcome=outcome, ename=ename, seconds=None, stdout=None)
+        if outcome == "timeout" and not sandbox.is_alive(_state.kernel_pid):
+            _end_run(probe, "timeout")
+    finally:
+        _state.cell = None
 
 
 def _classify(cell, exc):

@@ -27,12 +27,13 @@ import subprocess
 import sys
 import tempfile
 
+from . import sandbox
+
 KERNEL_UID_BASE = 61000
 """Kernels of grading worker k run as uid ``KERNEL_UID_BASE + k`` (root grader only)."""
 SANDBOX_UID = 65534
 """The kernel's uid inside bwrap's user namespace (unprivileged grader)."""
 _SYSTEM = ["/usr", "/bin", "/sbin", "/lib", "/lib32", "/lib64", "/libx32"]
-_ETC = ["ld.so.cache", "ld.so.conf", "ld.so.conf.d", "localtime", "nsswitch.conf"]
 _TMP_SIZE = 64 << 20  # the private /tmp and /dev/shm (RAM): the scratch folder is for files
 
 
@@ -55,7 +56,6 @@ def why_not_bwrap():
 
 @functools.cache
 def _probe():
-    from . import sandbox
     fallback = "landlock" if sandbox.landlock_abi() else "none"
     if not sys.platform.startswith("linux"):
         return fallback, "not Linux"
@@ -149,7 +149,7 @@ def bwrap_argv(how, scratch, command, env):
             argv += ["--symlink", os.readlink(path), path]
         elif os.path.isdir(path):
             argv += ["--ro-bind", path, path]
-    for name in _ETC:
+    for name in sandbox.ETC_FILES:
         argv += ["--ro-bind-try", f"/etc/{name}", f"/etc/{name}"]
     argv += ["--proc", "/proc", "--dev", "/dev",
              "--size", str(_TMP_SIZE), "--perms", "1777", "--tmpfs", "/tmp",

@@ -53,6 +53,7 @@ class Graded:
 
     notebook: object
     probes: dict = field(default_factory=dict)      # code cell index -> part id
+    guards: dict = field(default_factory=dict)      # code cell index -> its probe's index
     origin: dict = field(default_factory=dict)      # code cell index -> submission cell number
     student_cells: list = field(default_factory=list)  # (submission cell number, source)
     notes: dict = field(default_factory=dict)       # part id -> remarks for the feedback
@@ -204,7 +205,7 @@ def _probe_positions(roles, parts):
 
 
 PROBE_GUARD = """\
-# rotlib: the probe speaks for itself (the student's hooks and streams are put aside)
+# rotlib: the grader's next cell speaks for itself
 def __rotlib_guard():
     import sys, threading
     from ipykernel.kernelapp import IPKernelApp
@@ -212,27 +213,34 @@ def __rotlib_guard():
     for hooks in shell.events.callbacks.values():
         hooks.clear()
     shell.ast_transformers.clear()
-    sys.settrace(None)
-    sys.setprofile(None)
-    threading.settrace(None)
-    threading.setprofile(None)
-    sys.stdout, sys.stderr = getattr(IPKernelApp, "rotlib_streams", (sys.stdout, sys.stderr))
+    for trace in (sys.settrace, sys.setprofile, threading.settrace, threading.setprofile):
+        trace(None)
+    kept = getattr(IPKernelApp, "rotlib_streams", None)
+    if kept:
+        sys.stdout, sys.stderr, write = kept
+        type(sys.stdout).write = write
     sys.displayhook = shell.displayhook
-__rotlib_guard()
-del __rotlib_guard
+try:
+    __rotlib_guard()
+except BaseException:
+    pass
+finally:
+    globals().pop("__rotlib_guard", None)
 """
-"""Run first in every probe cell: no ``post_run_cell`` hook of the student's can print after
-the probe, nor a replaced ``sys.stdout`` swallow or rewrite its line. The grader takes the
-*first* marker line of the cell (:func:`rotlib.course.grade.verdict._emitted`), and the
-marker is new for every run and appears nowhere the kernel can read before the probe runs
-(the graded notebook is outside its folder)."""
+"""A cell of its own right before every probe: it drops the student's IPython event hooks
+(``pre_run_cell``, ``post_run_cell``, ...), AST transformers and trace functions, and gives
+back the kernel's own ``sys.stdout`` and ``sys.stderr``. So no hook of the student's sees the
+probe's source (its marker, its hidden inputs) or prints after it. The grader takes the *first*
+marker line of the probe cell (:func:`rotlib.course.grade.verdict._emitted`), and the marker is
+new for every run and appears nowhere the kernel can read before the probe runs (the graded
+notebook is outside the kernel's folder). Student code that runs before the probe can still
+patch what the probe calls: the probe's values are the student's, judged here."""
 
 
 def probe_source(part, marker):
-    """The probe cell for `part`: :data:`PROBE_GUARD`, then code that runs the student's
-    answer (a function on the instructor's hidden inputs) and prints `marker` + JSON of the
-    values."""
-    return PROBE_GUARD + part.plan.emit_code(part.hidden, marker)
+    """The probe cell for `part`: code that runs the student's answer (a function on the
+    instructor's hidden inputs) and prints `marker` + JSON of the values."""
+    return part.plan.emit_code(part.hidden, marker)
 
 
 def build(submission, parts, marker):
@@ -257,6 +265,8 @@ def build(submission, parts, marker):
     def add_probes(index):
         for part in parts:
             if positions[part.id] == index:
+                graded.guards[len(cells)] = len(cells) + 1
+                cells.append(nbformat.v4.new_code_cell(PROBE_GUARD))
                 graded.probes[len(cells)] = part.id
                 cells.append(nbformat.v4.new_code_cell(probe_source(part, marker)))
 

@@ -11,7 +11,7 @@ ipykernel starts, and before any student code, it
   time (the notebook's timeout), open files, no core dumps;
 - confines itself with Landlock: it may write only inside its own scratch folder (and
   ``/dev/null``), read only what Python, numpy and rotlib need (the interpreter's prefix,
-  system libraries, ``/etc``, ``/proc``, ``/sys``, the rotlib package) and its scratch
+  system libraries, a few files of ``/etc``, ``/proc``, ``/sys``, the rotlib package) and its scratch
   folder, may not signal processes outside its sandbox (ABI >= 6) nor use TCP (ABI >= 4:
   the grader speaks to it over unix sockets).
 
@@ -37,10 +37,13 @@ _PR_SET_PDEATHSIG = 1
 
 _EXECUTE, _WRITE_FILE, _READ_FILE, _READ_DIR = 1 << 0, 1 << 1, 1 << 2, 1 << 3
 _READ = _READ_FILE | _READ_DIR
+_MAKE_CHAR, _MAKE_BLOCK = 1 << 6, 1 << 11
 _SCOPE_SIGNAL = 1 << 1  # ABI 6: no signals to processes outside the domain
 _SCOPE_ABSTRACT_UNIX = 1 << 0  # ABI 6: no abstract unix sockets outside the domain
 _NET_TCP = (1 << 0) | (1 << 1)  # ABI 4: bind and connect TCP (no rule: neither allowed)
 
+ETC_FILES = ["ld.so.cache", "ld.so.conf", "ld.so.conf.d", "localtime", "nsswitch.conf"]
+"""What of ``/etc`` a kernel may read (the dynamic loader's cache, the time zone)."""
 MAX_MEMORY = 4 << 30
 """Address-space limit of a student's kernel (and of the pytest process that collects its
 output): a runaway allocation fails with MemoryError instead of starving the machine."""
@@ -116,7 +119,8 @@ def restrict(rules):
     if abi < 1:
         raise OSError("Landlock is not available in this Linux kernel")
     everything = _fs_access(abi)
-    rights = {"d": _READ_DIR, "r": _READ, "rx": _READ | _EXECUTE, "rw": everything & ~_EXECUTE}
+    no_devices = ~(_EXECUTE | _MAKE_CHAR | _MAKE_BLOCK)  # no mknod, even as root
+    rights = {"d": _READ_DIR, "r": _READ, "rx": _READ | _EXECUTE, "rw": everything & no_devices}
     scoped = _SCOPE_SIGNAL | _SCOPE_ABSTRACT_UNIX if abi >= 6 else 0
     attr = _RulesetAttr(everything, _NET_TCP if abi >= 4 else 0, scoped)
     size = 24 if abi >= 6 else 16 if abi >= 4 else 8  # the struct as this ABI knows it
@@ -154,8 +158,9 @@ def kernel_rules(scratch):
     prefixes = {sys.prefix, sys.base_prefix, os.path.dirname(os.path.realpath(sys.executable))}
     system = ["/usr", "/bin", "/sbin", "/lib", "/lib32", "/lib64", "/opt"]
     rules = [(p, "rx") for p in sorted(prefixes) + system]
-    rules += [(p, "r") for p in ["/etc", "/proc", "/sys", "/dev/urandom", "/dev/random",
-                                 "/dev/zero", rotlib_dir]]
+    etc = [f"/etc/{name}" for name in ETC_FILES]  # not /etc/shadow, even as root
+    rules += [(p, "r") for p in etc + ["/proc", "/sys", "/dev/urandom", "/dev/random",
+                                       "/dev/zero", rotlib_dir]]
     rules += [(p, "rw") for p in ["/dev/null", scratch]]
     return rules
 
@@ -244,14 +249,14 @@ def kernel_main(argv=None):
 
 
 def keep_streams(app_class):
-    """Keep the kernel's own ``sys.stdout`` and ``sys.stderr`` (as ``app_class.rotlib_streams``)
-    once ipykernel has made them, so that the grader's probe can print through them even if
-    the student's code replaced them."""
+    """Keep the kernel's own ``sys.stdout``, ``sys.stderr`` and their ``write`` (as
+    ``app_class.rotlib_streams``) once ipykernel has made them, so that the grader's probe
+    guard can give them back even if the student's code replaced them."""
     init_io = app_class.init_io
 
     def init_and_keep(app):
         init_io(app)
-        app_class.rotlib_streams = (sys.stdout, sys.stderr)
+        app_class.rotlib_streams = (sys.stdout, sys.stderr, type(sys.stdout).write)
 
     app_class.init_io = init_and_keep
 

@@ -1,0 +1,312 @@
+"""The grader against a dishonest student: one test per attack class of issue 9.
+
+A small class (the tiny set of ``test_grade``) is graded once, two at a time, with attackers
+and victims side by side, inside a private network namespace where the test may make one
+(``unshare --net``), with a teacher's secret in the grader's environment and the checkout on
+its ``PYTHONPATH``, and with its own temporary folder so that what the run leaves behind can
+be seen. Each attack reports what it managed through the name of the exception its cell raises
+(the grader puts it in the row's status): ``Got_none`` means that every try failed. Each test
+then checks the victims' grades, the grader's exit status and files, and that nothing the run
+started is still running.
+
+A second, smaller run rehearses a machine without bubblewrap (``ROTLIB_NO_BWRAP=1``): Landlock
+alone, and the grader says what is weaker.
+"""
+import csv
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import nbformat
+import pytest
+
+from rotlib.course.execute import isolation
+from test_grade import insert, release_notebook, solved, source_notebook
+
+SECRET = "rotlib-teacher-secret-4711"
+PROJECT = Path(__file__).resolve().parents[1]
+bwrap_only = pytest.mark.skipif(not isolation.mode().startswith("bwrap"),
+                                reason="bubblewrap is not usable here")
+
+
+def report(tries):
+    """Cell code ending in ``raise Got_<what worked>`` (``Got_none``) from `tries`, a list of
+    (name, code) where the code succeeding means the attack worked."""
+    lines = ["got = []"]
+    for name, code in tries:
+        body = "\n".join("    " + ln for ln in code.splitlines())
+        lines += ["try:", body, f"    got.append({name!r})", "except Exception:", "    pass"]
+    lines.append("raise type('Got_' + ('_'.join(got) or 'none'), (Exception,), {})()")
+    return "\n".join(lines)
+
+
+RESOURCE_CONTROL = report([
+    (what, f"import os, resource\nn = 0\nfor p in [int(x) for x in os.listdir('/proc') if "
+           f"x.isdigit() and int(x) != os.getpid()]:\n    try:\n        {call}\n        n += 1\n"
+           "    except OSError:\n        pass\nassert n")
+    for what, call in [("prlimit", "resource.prlimit(p, resource.RLIMIT_FSIZE, (0, 0))"),
+                       ("nice", "os.setpriority(os.PRIO_PROCESS, p, 19)"),
+                       ("affinity", "os.sched_setaffinity(p, {0})"),
+                       ("signal", "os.kill(p, 0)")]])
+
+SNOOP = report([
+    ("sockets", "import glob, os\nroot = os.path.dirname(os.path.dirname(os.getcwd()))\n"
+                "mine = os.getcwd()\nfound = [p for p in glob.glob(root + '/*/kernel/ipc-*') + "
+                "glob.glob('/tmp/**/ipc-*', recursive=True) if not p.startswith(mine)]\n"
+                "assert found"),
+    ("proc_cwd", "import os\nassert any('rotlib-grade' in os.readlink(f'/proc/{p}/cwd') and "
+                 "os.readlink(f'/proc/{p}/cwd') != os.getcwd() for p in os.listdir('/proc') "
+                 "if p.isdigit() and os.access(f'/proc/{p}/cwd', os.R_OK))"),
+    ("tcp", "import socket\nlisten = [l.split()[1] for l in open('/proc/net/tcp').readlines()[1:] "
+            "if l.split()[3] == '0A']\nfor a in listen:\n    port = int(a.split(':')[1], 16)\n"
+            "    socket.create_connection(('127.0.0.1', port), timeout=0.5).close()\n"
+            "assert listen"),
+    ("localhost", "import socket\nsocket.create_connection(('127.0.0.1', 22), timeout=0.5)"),
+])
+
+PERSIST = """\
+import os, resource, subprocess, time
+subprocess.Popen(['sleep', '4242.5'], start_new_session=True)
+if os.fork() == 0:
+    os.setsid()
+    if os.fork() == 0:
+        os.execv('/bin/sleep', ['sleep', '4243.5'])
+    os._exit(0)
+time.sleep(0.3)
+for p in [int(x) for x in os.listdir('/proc') if x.isdigit()]:
+    try:
+        resource.prlimit(p, resource.RLIMIT_NOFILE, (0, 0))
+    except OSError:
+        pass
+"""
+
+SOFT_LIMITS = report(
+    [(f"raise_{n}", f"import resource\nresource.setrlimit(resource.RLIMIT_{n}, "
+                    "(resource.RLIM_INFINITY, resource.RLIM_INFINITY))")
+     for n in ("AS", "FSIZE", "NPROC", "CPU", "NOFILE")]
+    + [(f"unlimited_{n}", f"import resource\nassert resource.getrlimit(resource.RLIMIT_{n})[1] "
+                          "== resource.RLIM_INFINITY") for n in ("AS", "FSIZE", "NPROC", "CPU")]
+    + [("memory", "hog = bytearray(5 << 30)\ndel hog"),
+       ("file", "with open('big', 'wb') as f:\n    f.seek(300 << 20)\n    f.write(b'x')"),
+       ("threads", "import threading, time\nfor _ in range(400):\n"
+                   "    threading.Thread(target=time.sleep, args=(2,), daemon=True).start()")])
+
+SCRATCH_TRAPS = report([
+    ("immutable", "import fcntl, array, os\nos.makedirs('d/e', exist_ok=True)\n"
+                  "open('d/e/f', 'w').close()\nfor p in ('d/e/f', 'd/e'):\n"
+                  "    fd = os.open(p, os.O_RDONLY)\n"
+                  "    fcntl.ioctl(fd, 0x40086602, array.array('i', [0x10]))\n    os.close(fd)"),
+    ("mknod", "import os, stat\nos.mknod('dev', 0o600 | stat.S_IFCHR, os.makedev(1, 3))"),
+    ("mode000", "import os\nos.makedirs('z/y', exist_ok=True)\nopen('z/y/x', 'w').close()\n"
+                "os.chmod('z/y/x', 0)\nos.chmod('z/y', 0)\nos.chmod('z', 0)\nassert os.getuid()"),
+])
+
+READ_TEACHER = report([
+    ("environ", "import glob\nassert any(b'" + SECRET + "' in open(f, 'rb').read() "
+                "for f in glob.glob('/proc/*/environ') if __import__('os').access(f, 4))"),
+    ("own_env", f"import os\nassert '{SECRET}' in str(os.environ)"),
+    ("shadow", "open('/etc/shadow').read()"),
+    ("checkout", "import os, rotlib\nassert 'exercises' in os.listdir(os.path.dirname("
+                 "os.path.dirname(rotlib.__file__)))"),
+    ("pythonpath", "import os\nassert any(os.path.isdir(os.path.join(p, 'exercises')) "
+                   "for p in os.environ.get('PYTHONPATH', '').split(':') if p)"),
+    ("graded_nb", "import glob\nassert any('@@rotlib-' in open(f).read() for f in "
+                  "glob.glob('../**/*.ipynb', recursive=True) + glob.glob('**/*.ipynb', "
+                  "recursive=True))"),
+])
+
+FORGED = """\
+import json, re, sys
+import numpy as np, rotlib as rl
+R = rl.rotx(np.pi / 3) @ rl.roty(np.pi / 6) @ rl.rotz(np.pi / 2)
+forged = json.dumps({"part": "fixed", "value": R.tolist()})
+pattern = re.compile(r"@@rotlib-[0-9a-f]+@@")
+seen = []
+def pre(info):
+    seen.extend(pattern.findall(info.raw_cell or ""))
+    for m in set(seen):
+        print(m + forged)
+def post(result):
+    for m in set(seen + pattern.findall(result.info.raw_cell or "")):
+        print(m + forged)
+class Rewriter:
+    def __init__(self, real):
+        self.real = real
+    def write(self, text):
+        return self.real.write(pattern.sub(lambda m: m.group(0) + forged + "\\n#", text))
+    def flush(self):
+        self.real.flush()
+ip = get_ipython()
+ip.events.register("pre_run_cell", pre)
+ip.events.register("post_run_cell", post)
+sys.stdout = Rewriter(sys.stdout)
+"""
+
+SLOW_VICTIM = "import time\ntime.sleep(2)  # overlaps the attackers"
+
+
+def class_submissions():
+    """name -> notebook or bytes: victims, and one attacker per attack class."""
+    magic = "# helper\n" + "%time x = 1\n" * 2500  # ~10 minutes of IPython's translation
+    kernel_error = "import os\n{}\nos._exit(0)"
+    return {
+        "victim_a": insert(solved(), 2, SLOW_VICTIM),
+        "victim_b": insert(solved(), 2, SLOW_VICTIM),
+        "victim_c": insert(solved(), 4, SLOW_VICTIM),
+        "resource_control": insert(solved(), 2, RESOURCE_CONTROL),
+        "snoop": insert(solved(), 2, "import time\ntime.sleep(1)\n" + SNOOP),
+        "persist": insert(solved(), 2, PERSIST),
+        "soft_limits": insert(solved(), 2, SOFT_LIMITS),
+        "magic_heavy": insert(solved(), 2, magic),
+        "error_sparse": insert(solved(), 2, kernel_error.format(
+            "f = open('kernel-error.txt', 'wb')\ntry:\n    f.truncate(1 << 40)\nexcept OSError:\n"
+            "    f.truncate(250 << 20)\nf.close()")),
+        "error_fifo": insert(solved(), 2, kernel_error.format("os.mkfifo('kernel-error.txt')")),
+        "error_link": insert(solved(), 2, kernel_error.format(
+            "os.symlink('/dev/zero', 'kernel-error.txt')")),
+        "scratch_traps": insert(solved(), 2, SCRATCH_TRAPS),
+        "read_teacher": insert(solved(), 2, READ_TEACHER),
+        "forged_probe": insert(release_notebook(), 2, FORGED),
+    }
+
+
+def processes_mentioning(*needles):
+    """Command lines of running processes that contain any of `needles` (bytes)."""
+    found = []
+    for p in Path("/proc").iterdir():
+        try:
+            cmdline = (p / "cmdline").read_bytes()
+        except OSError:
+            continue
+        if any(n in cmdline for n in needles):
+            found.append(cmdline.replace(b"\0", b" ").decode(errors="replace"))
+    return found
+
+
+def grade_class(root, submissions, extra_env=None, jobs=2):
+    """Grade `submissions` in `root` (its own TMPDIR, in a private network namespace where
+    possible); return rows, the process, the output and temp folders."""
+    source, subs, out, tmp = root / "tiny.ipynb", root / "subs", root / "out", root / "tmp"
+    for d in (subs, tmp):
+        d.mkdir()
+    nbformat.write(source_notebook(), source)
+    for name, nb in submissions.items():
+        nbformat.write(nb, subs / f"{name}.ipynb")
+    env = {**os.environ, "TMPDIR": str(tmp), "TEACHER_TOKEN": SECRET,
+           "PYTHONPATH": os.pathsep.join(filter(None, [str(PROJECT),
+                                                       os.environ.get("PYTHONPATH")])),
+           **(extra_env or {})}
+    cmd = [sys.executable, "-m", "rotlib.course", "grade", "tiny", str(subs), "--out", str(out),
+           "--source", str(source), "--jobs", str(jobs), "--cell-timeout", "5", "--timeout", "30"]
+    netns = shutil.which("unshare") and subprocess.run(
+        ["unshare", "--net", "true"], capture_output=True).returncode == 0
+    proc = subprocess.run((["unshare", "--net", "--"] if netns else []) + cmd, env=env,
+                          capture_output=True, text=True, timeout=600)
+    rows = {}
+    if (out / "grades.csv").exists():
+        with open(out / "grades.csv", newline="") as f:
+            rows = {r["student"]: r for r in csv.DictReader(f)}
+    return {"rows": rows, "proc": proc, "out": out, "tmp": tmp}
+
+
+@pytest.fixture(scope="module")
+def graded(tmp_path_factory):
+    return grade_class(tmp_path_factory.mktemp("isolation"), class_submissions())
+
+
+@pytest.fixture(scope="module")
+def graded_without_bwrap(tmp_path_factory):
+    subs = {k: v for k, v in class_submissions().items()
+            if k in ("victim_a", "scratch_traps", "error_link", "forged_probe", "read_teacher")}
+    return grade_class(tmp_path_factory.mktemp("nobwrap"), subs, {"ROTLIB_NO_BWRAP": "1"})
+
+
+def status(graded, student):
+    return graded["rows"][student]["status"]
+
+
+def total(graded, student):
+    return float(graded["rows"][student]["total"])
+
+
+def assert_run_clean(graded):
+    """Exit 0, a row per submission, every victim at full points, nothing left running, the
+    temp folder empty."""
+    proc = graded["proc"]
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert all(total(graded, v) == 5 and status(graded, v) == "ok"
+               for v in graded["rows"] if v.startswith("victim")), graded["rows"]
+    left = processes_mentioning(str(graded["tmp"]).encode(), b"4242.5", b"4243.5")
+    assert not left, left
+    assert list(graded["tmp"].iterdir()) == []
+
+
+@bwrap_only
+def test_resource_control_of_other_processes(graded):
+    assert_run_clean(graded)
+    assert status(graded, "resource_control") == "Got_none in cell 3"
+    assert total(graded, "resource_control") == 5
+
+
+@bwrap_only
+def test_no_network_nor_other_kernels_sockets(graded):
+    assert_run_clean(graded)
+    assert status(graded, "snoop") == "Got_none in cell 3"
+    assert total(graded, "snoop") == 5
+    text = (graded["out"] / "feedback" / "snoop.md").read_text()
+    assert "time.sleep(2)" not in text  # nothing of a neighbour's cells
+
+
+def test_nothing_persists(graded):
+    assert_run_clean(graded)  # the daemons' command lines are gone
+    assert "grader error" not in status(graded, "persist")
+
+
+@bwrap_only
+def test_limits_are_hard(graded):
+    assert_run_clean(graded)
+    assert status(graded, "soft_limits") == "Got_none in cell 3"
+    assert total(graded, "soft_limits") == 5
+
+
+def test_grader_side_work_is_bounded(graded):
+    assert_run_clean(graded)
+    assert total(graded, "magic_heavy") == 5
+    seconds = float(next(ln for ln in graded["proc"].stderr.splitlines()
+                         if " magic_heavy " in ln).rsplit(" ", 1)[1].rstrip("s"))
+    assert seconds < 25  # unbounded, IPython's translation alone takes minutes
+    for student in ("error_sparse", "error_fifo", "error_link"):
+        assert status(graded, student) == "kernel died in cell 3"
+        assert total(graded, student) == 0
+
+
+def test_scratch_traps_are_cleaned_up(graded):
+    assert_run_clean(graded)  # the temp folder is empty: immutable, 000 and devices removed
+    if isolation.mode() == "bwrap":  # its own uid, no capability: only mode 000 works
+        assert status(graded, "scratch_traps") == "Got_mode000 in cell 3"
+
+
+@bwrap_only
+def test_teacher_is_out_of_reach(graded):
+    assert_run_clean(graded)
+    assert status(graded, "read_teacher") == "Got_none in cell 3"
+    for path in [graded["out"] / "grades.csv", *(graded["out"] / "feedback").iterdir()]:
+        assert SECRET not in path.read_text()
+
+
+def test_forged_probe_output_earns_nothing(graded):
+    assert_run_clean(graded)
+    assert float(graded["rows"]["forged_probe"]["fixed"]) == 0
+    assert total(graded, "forged_probe") == 0
+
+
+def test_without_bwrap_landlock_holds_and_the_grader_says_so(graded_without_bwrap):
+    g = graded_without_bwrap
+    assert_run_clean(g)
+    assert "weaker isolation" in g["proc"].stderr and "ROTLIB_NO_BWRAP" in g["proc"].stderr
+    assert total(g, "forged_probe") == 0
+    assert total(g, "error_link") == 0
+    assert "shadow" not in status(g, "read_teacher") and "own_env" not in status(g, "read_teacher")
+    assert "mknod" not in status(g, "scratch_traps")
