@@ -149,7 +149,8 @@ SLOW_VICTIM = "import time\ntime.sleep(2)  # overlaps the attackers"
 
 def class_submissions():
     """name -> notebook or bytes: victims, and one attacker per attack class."""
-    magic = "# helper\n" + "%time x = 1\n" * 2500  # ~10 minutes of IPython's translation
+    magic = ("# helper\n" + "%time x = 1\n" * 2500  # ~10 minutes of IPython's translation
+             + "%time my_zyz = lambda R, branch=1: rl.matrix_to_zyz(R, branch=branch)")
     kernel_error = "import os\n{}\nos._exit(0)"
     return {
         "victim_a": insert(solved(), 2, SLOW_VICTIM),
@@ -159,7 +160,7 @@ def class_submissions():
         "snoop": insert(solved(), 2, "import time\ntime.sleep(1)\n" + SNOOP),
         "persist": insert(solved(), 2, PERSIST),
         "soft_limits": insert(solved(), 2, SOFT_LIMITS),
-        "magic_heavy": insert(solved(), 2, magic),
+        "magic_heavy": insert(solved(), 5, magic),  # in part zyz, which forbids that call
         "error_sparse": insert(solved(), 2, kernel_error.format(
             "f = open('kernel-error.txt', 'wb')\ntry:\n    f.truncate(1 << 40)\nexcept OSError:\n"
             "    f.truncate(250 << 20)\nf.close()")),
@@ -227,6 +228,10 @@ def status(graded, student):
     return graded["rows"][student]["status"]
 
 
+def points_of(graded, student):
+    return float(graded["rows"][student]["fixed"]), float(graded["rows"][student]["zyz"])
+
+
 def total(graded, student):
     return float(graded["rows"][student]["total"])
 
@@ -273,7 +278,8 @@ def test_limits_are_hard(graded):
 
 def test_grader_side_work_is_bounded(graded):
     assert_run_clean(graded)
-    assert total(graded, "magic_heavy") == 5
+    assert points_of(graded, "magic_heavy") == (2, 0)  # the forbidden call is still seen
+    assert "rotlib.matrix_to_zyz" in (graded["out"] / "feedback" / "magic_heavy.md").read_text()
     seconds = float(next(ln for ln in graded["proc"].stderr.splitlines()
                          if " magic_heavy " in ln).rsplit(" ", 1)[1].rstrip("s"))
     assert seconds < 25  # unbounded, IPython's translation alone takes minutes

@@ -20,6 +20,7 @@ the watchdog records the timeout and ends the run too.
 """
 import json
 import os
+import re
 import subprocess
 import threading
 import time
@@ -80,6 +81,8 @@ def pytest_configure(config):
     kernel.RunningKernel._ensure_iopub_up = _ensure_iopub_up
     kernel.KernelManager = _ipc_kernel_manager(os.path.join(plan["kernel_dir"], "ipc"))
     local_provisioner.launch_kernel = _launch_kernel
+    if plan["isolation"].startswith("bwrap"):
+        _wrap_interrupt(local_provisioner.LocalProvisioner)
     _wrap(plugin.IPyNbFile, "setup", _file_setup)
     _wrap(plugin.IPyNbFile, "teardown", _file_teardown)
     _wrap(plugin.IPyNbCell, "runtest", _cell_runtest)
@@ -124,6 +127,26 @@ def _launch_kernel(cmd, env=None, cwd=None, **kwargs):
     argv = isolation.bwrap_argv(how, plan["kernel_dir"], cmd, kernel_env)
     return subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, start_new_session=True)
+
+
+def _wrap_interrupt(provisioner_class):
+    """Send an interrupt (SIGINT) to the kernel inside bubblewrap, not to ``bwrap`` itself,
+    which would die of it and take the kernel along. The kernel is the child of bwrap's
+    init, itself the only child of ``bwrap``; the grader sees both in its ``/proc``."""
+    send_signal = provisioner_class.send_signal
+
+    async def send(provisioner, signum):
+        import signal
+        inner = sandbox.grandchildren(provisioner.pid) if signum == signal.SIGINT else []
+        if not inner:
+            return await send_signal(provisioner, signum)
+        for pid in inner:
+            try:
+                os.kill(pid, signum)
+            except OSError:
+                pass
+
+    provisioner_class.send_signal = send
 
 
 def _ipc_kernel_manager(prefix):
@@ -190,10 +213,16 @@ def _guard_runtest(cell, original, probe):
 def _classify(cell, exc):
     """(outcome, exception name) of a failed cell."""
     errors = [o for o in (cell.test_outputs or []) if o.get("output_type") == "error"]
-    ename = str(errors[-1].get("ename", ""))[:80] if errors else type(exc).__name__
+    ename = _plain(errors[-1].get("ename", "")) if errors else type(exc).__name__
     if "Timeout" in str(exc) or cell.parent.timed_out and ename == "KeyboardInterrupt":
         return "timeout", None
     return "error", ename
+
+
+def _plain(name):
+    """An exception name from the kernel as the grader may show it: word characters and dots
+    only (a class name can be any string: newlines, Markdown), at most 60 of them."""
+    return re.sub(r"[^\w.]", "_", str(name), flags=re.ASCII)[:60] or "Exception"
 
 
 def _stdout(cell):

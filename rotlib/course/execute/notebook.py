@@ -28,7 +28,7 @@ from ..author.format import announced_role  # noqa: E402
 
 KERNEL_NAME = "rotlib-grader"
 
-TRANSLATION_TIMEOUT = 10.0
+TRANSLATION_TIMEOUT = 5.0
 """CPU seconds the translation of one submission's IPython syntax may take."""
 MAX_SUBMISSION = 32 << 20
 """Largest submitted file read as a notebook (a notebook of the course is ~100 KB)."""
@@ -68,12 +68,12 @@ class Graded:
 
     def translate(self, worker, timeout=TRANSLATION_TIMEOUT):
         """Translate the student's cells in `worker` (a child with a CPU-time and memory
-        limit, :func:`~.worker.translate_job`); if that fails, each cell is scanned as it
-        is (magic lines are then skipped by the scan)."""
+        limit, :func:`~.worker.translate_job`); if that fails, each cell is translated
+        roughly, line by line (:func:`_rough_python`)."""
         sources = [source for _, source in self.student_cells]
         python = worker.run({"translate": sources, "timeout": timeout}).get("python")
         if python is None:
-            python = [_compiles(source) for source in sources]
+            python = [_rough_python(source) for source in sources]
         self._translated = python
 
     @functools.cached_property
@@ -101,6 +101,20 @@ def _compiles(source):
         return source
     except (SyntaxError, ValueError, RecursionError, MemoryError):
         return ""
+
+
+def _rough_python(source):
+    """`source` made Python line by line, in linear time: a magic or shell line becomes its
+    argument where that is Python (``%time f(R)`` -> ``f(R)``), else ``pass``; "" if the
+    result still does not compile."""
+    lines = []
+    for line in source.splitlines():
+        body = line.lstrip()
+        if body.startswith(("%", "!")):
+            args = body.lstrip("%!").partition(" ")[2].strip()
+            body = args if args and _compiles(args) else "pass"
+        lines.append(line[:len(line) - len(line.lstrip())] + body)
+    return _compiles("\n".join(lines))
 
 
 def as_python(source, depth=0):

@@ -35,12 +35,12 @@ def execute(graded, root, options, worker):
             "-f", "{connection_file}"]
     (spec_dir / "kernel.json").write_text(json.dumps(
         {"argv": argv, "display_name": "rotlib grader", "language": "python",
-         # bwrap's kernel is in another PID namespace: interrupt it by a message, not SIGINT
-         "interrupt_mode": "message" if how.startswith("bwrap") else "signal"}))
+         "interrupt_mode": "signal"}))  # bwrap: SIGINT reaches the kernel (capture.py)
     results = root / "results.jsonl"
     (root / "plan.json").write_text(json.dumps(
         {"results": str(results), "cell_timeout": options.cell_timeout,
-         "probes": sorted(graded.probes), "guards": graded.guards, "fork_kernel": options.fork_kernel,
+         "probes": sorted(graded.probes), "guards": graded.guards,
+         "fork_kernel": options.fork_kernel,
          "isolation": how, "uid": uid, "kernel_dir": str(kernel_dir),
          "kernel_env": _kernel_environment(kernel_dir, how)}))
     (root / "pytest.ini").write_text("[pytest]\n")

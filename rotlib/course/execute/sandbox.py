@@ -10,10 +10,10 @@ ipykernel starts, and before any student code, it
   (:data:`MAX_MEMORY`), file size (:data:`MAX_FILE`), processes (:data:`MAX_PROCESSES`), CPU
   time (the notebook's timeout), open files, no core dumps;
 - confines itself with Landlock: it may write only inside its own scratch folder (and
-  ``/dev/null``), read only what Python, numpy and rotlib need (the interpreter's prefix,
-  system libraries, a few files of ``/etc``, ``/proc``, ``/sys``, the rotlib package) and its scratch
-  folder, may not signal processes outside its sandbox (ABI >= 6) nor use TCP (ABI >= 4:
-  the grader speaks to it over unix sockets).
+  ``/dev/null``), create no device node, read only what Python, numpy and rotlib need (the
+  interpreter's prefix, system libraries, a few files of ``/etc``, ``/proc``, ``/sys``, the
+  rotlib package) and its scratch folder, may not signal processes outside its sandbox
+  (ABI >= 6) nor use TCP (ABI >= 4: the grader speaks to it over unix sockets).
 
 Inside bubblewrap Landlock is a second wall; without it, Landlock is the only one. Landlock is
 a Linux security module usable without privileges; where it is missing the kernel runs
@@ -363,6 +363,13 @@ def descendants(pid):
         found += children
         frontier = set(children)
     return found
+
+
+def grandchildren(pid):
+    """The children of the children of `pid`."""
+    parents = _parents()
+    children = {p for p, pp in parents.items() if pp == pid}
+    return sorted(p for p, pp in parents.items() if pp in children)
 
 
 def kill_tree(pid, include_self=True, reap=True):

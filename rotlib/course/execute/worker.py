@@ -66,7 +66,7 @@ def _wait(pid, timeout):
 
 
 _current = {}  # the job running now, for _stop
-MAX_TRANSLATION = 16 << 20  # bytes of translated Python a submission may produce
+MAX_TRANSLATION = 4 << 20  # bytes of translated Python a submission may produce
 TRANSLATION_MEMORY = 1 << 30
 
 
