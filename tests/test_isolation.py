@@ -136,8 +136,8 @@ class Rewriter:
         self.real = real
     def write(self, text):
         return self.real.write(pattern.sub(lambda m: m.group(0) + forged + "\\n#", text))
-    def flush(self):
-        self.real.flush()
+    def __getattr__(self, name):
+        return getattr(self.real, name)
 ip = get_ipython()
 ip.events.register("pre_run_cell", pre)
 ip.events.register("post_run_cell", post)
