@@ -98,14 +98,28 @@ def weaker():
             "process and network namespaces, so a kernel may see other processes in /proc and "
             "change their priority or resource limits"
             + ("" if mode() == "landlock" else ", and read and write any file the grader can")
-            + (", and the memory, file-size and process-count limits do not bind root"
-               if os.geteuid() == 0 else ""))
+            + (", and, running as root, raise its own memory, file-size and process-count "
+               "limits" if os.geteuid() == 0 else ""))
 
 
 def rotlib_dir():
     """The folder of the rotlib package (the kernel imports it)."""
     import importlib.util
     return os.path.realpath(importlib.util.find_spec("rotlib").submodule_search_locations[0])
+
+
+def cgroup_note():
+    """Why kernels get no cgroup of their own here (memory and process count are capped by
+    hard rlimits instead), in a few words."""
+    try:
+        with open("/sys/fs/cgroup/cgroup.controllers") as f:
+            controllers = set(f.read().split())
+    except OSError:
+        return "no cgroup v2 hierarchy at /sys/fs/cgroup (v1 or hybrid)"
+    missing = {"memory", "pids"} - controllers
+    if missing:
+        return "cgroup v2 has no " + " or ".join(sorted(missing)) + " controller here"
+    return "cgroups are not used yet"
 
 
 def _binds():

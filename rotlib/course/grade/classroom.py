@@ -56,7 +56,8 @@ def _say_isolation():
         print(f"grade: WARNING: weaker isolation: {weaker}", file=sys.stderr)
     else:
         print(f"grade: isolation: {isolation.mode()} (each kernel in its own namespaces, "
-              "as its own unprivileged user, with hard limits)", file=sys.stderr)
+              f"as its own unprivileged user, with hard limits; {isolation.cgroup_note()})",
+              file=sys.stderr)
 
 
 def _run_parallel(exercise, todo, options, jobs):
