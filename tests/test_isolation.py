@@ -9,8 +9,9 @@ be seen. Each attack reports what it managed through the name of the exception i
 then checks the victims' grades, the grader's exit status and files, and that nothing the run
 started is still running.
 
-A second, smaller run rehearses a machine without bubblewrap (``ROTLIB_NO_BWRAP=1``): Landlock
-alone, and the grader says what is weaker.
+Two smaller runs rehearse a grader without root (``ROTLIB_BWRAP_USERNS=1``: bubblewrap's user
+namespace) and a machine without bubblewrap (``ROTLIB_NO_BWRAP=1``: Landlock alone, and the
+grader says what is weaker).
 """
 import csv
 import os
@@ -224,6 +225,13 @@ def graded_without_bwrap(tmp_path_factory):
     return grade_class(tmp_path_factory.mktemp("nobwrap"), subs, {"ROTLIB_NO_BWRAP": "1"})
 
 
+@pytest.fixture(scope="module")
+def graded_in_user_namespace(tmp_path_factory):
+    subs = {k: v for k, v in class_submissions().items()
+            if k in ("victim_a", "snoop", "forged_probe", "read_teacher")}
+    return grade_class(tmp_path_factory.mktemp("userns"), subs, {"ROTLIB_BWRAP_USERNS": "1"})
+
+
 def status(graded, student):
     return graded["rows"][student]["status"]
 
@@ -316,3 +324,15 @@ def test_without_bwrap_landlock_holds_and_the_grader_says_so(graded_without_bwra
     assert total(g, "error_link") == 0
     assert "shadow" not in status(g, "read_teacher") and "own_env" not in status(g, "read_teacher")
     assert "mknod" not in status(g, "scratch_traps")
+
+
+@bwrap_only
+def test_bwrap_in_a_user_namespace(graded_in_user_namespace):
+    """The mode of a grader without root (rehearsed as root): the kernel is nobody in its
+    own user namespace."""
+    g = graded_in_user_namespace
+    assert_run_clean(g)
+    assert "isolation: bwrap-userns" in g["proc"].stderr
+    assert status(g, "snoop") == "Got_none in cell 3"
+    assert status(g, "read_teacher") == "Got_none in cell 3"
+    assert total(g, "forged_probe") == 0

@@ -18,7 +18,8 @@ sockets in its scratch folder), and whatever it starts dies with it. Two ways to
 
 Where neither works (no bwrap, user namespaces refused, ``ROTLIB_NO_BWRAP=1`` to rehearse it)
 the kernel runs beside the grader under the Landlock rules of :mod:`.sandbox` (``"landlock"``),
-or unconfined (``"none"``); :func:`weaker` says what is lost.
+or unconfined (``"none"``); :func:`weaker` says what is lost. ``ROTLIB_BWRAP_USERNS=1`` makes
+a root grader use ``"bwrap-userns"``, to rehearse an unprivileged one.
 """
 import functools
 import os
@@ -63,7 +64,9 @@ def _probe():
         return fallback, "ROTLIB_NO_BWRAP is set"
     if not shutil.which("bwrap"):
         return fallback, "bwrap is not installed (apt-get install bubblewrap)"
-    tried = ["bwrap", "bwrap-userns"] if os.geteuid() == 0 else ["bwrap-userns"]
+    # ROTLIB_BWRAP_USERNS=1: rehearse, as root, the mode of a grader without root
+    root = os.geteuid() == 0 and not os.environ.get("ROTLIB_BWRAP_USERNS")
+    tried = ["bwrap", "bwrap-userns"] if root else ["bwrap-userns"]
     errors = []
     with tempfile.TemporaryDirectory(prefix="rotlib-probe-") as scratch:
         for candidate in tried:

@@ -155,7 +155,7 @@ def serve():
 
 
 WORKER_ENV = ("PATH", "PYTHONPATH", "LANG", "LC_ALL", "SYSTEMROOT", "ROTLIB_NO_LANDLOCK",
-              "ROTLIB_NO_BWRAP", "COVERAGE_PROCESS_START")
+              "ROTLIB_NO_BWRAP", "ROTLIB_BWRAP_USERNS", "COVERAGE_PROCESS_START")
 """The only variables of the grader's environment a worker inherits."""
 
 _slots, _slots_lock = set(), threading.Lock()
