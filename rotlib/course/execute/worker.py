@@ -170,10 +170,14 @@ class Worker:
             self.slot = min(set(range(len(_slots) + 1)) - _slots)
             _slots.add(self.slot)
         env = {k: os.environ[k] for k in WORKER_ENV if k in os.environ}
-        self.proc = subprocess.Popen(
-            [sys.executable, "-m", "rotlib.course.execute.worker"], stdin=subprocess.PIPE,
-            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, bufsize=1,
-            start_new_session=True, env=env)  # Ctrl-C in the terminal reaches the grader only
+        try:
+            self.proc = subprocess.Popen(
+                [sys.executable, "-m", "rotlib.course.execute.worker"], stdin=subprocess.PIPE,
+                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, bufsize=1,
+                start_new_session=True, env=env)  # Ctrl-C in the terminal: the grader's only
+        except BaseException:
+            self._free_slot()
+            raise
         self._ready = threading.Event()
 
     def wait_ready(self):
@@ -198,6 +202,9 @@ class Worker:
         """Stop the worker and whatever still runs below it."""
         sandbox.kill_tree(self.proc.pid, reap=False)
         self.proc.wait()
+        self._free_slot()
+
+    def _free_slot(self):
         with _slots_lock:
             _slots.discard(self.slot)
 
