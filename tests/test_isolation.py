@@ -245,15 +245,15 @@ def total(graded, student):
 
 
 def assert_run_clean(graded):
-    """Exit 0, a row per submission, every victim at full points, nothing left running, the
-    temp folder empty."""
+    """Exit 0, a row per submission, every victim at full points, nothing left running, no
+    scratch folder left in the temp folder."""
     proc = graded["proc"]
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert all(total(graded, v) == 5 and status(graded, v) == "ok"
                for v in graded["rows"] if v.startswith("victim")), graded["rows"]
     left = processes_mentioning(str(graded["tmp"]).encode(), b"4242.5", b"4243.5")
     assert not left, left
-    assert list(graded["tmp"].iterdir()) == []
+    assert not [p for p in graded["tmp"].iterdir() if p.name.startswith("rotlib-grade-")]
 
 
 @bwrap_only

@@ -71,7 +71,7 @@ class Graded:
         limit, :func:`~.worker.translate_job`); if that fails, each cell is translated
         roughly, line by line (:func:`_rough_python`)."""
         sources = [source for _, source in self.student_cells]
-        python = worker.run({"translate": sources, "timeout": timeout}).get("python")
+        python = worker.translate(sources, timeout)
         if python is None:
             python = [_rough_python(source) for source in sources]
         self._translated = python

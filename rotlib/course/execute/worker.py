@@ -189,7 +189,15 @@ class Worker:
                 raise RuntimeError("grading worker failed to start")
 
     def run(self, job):
-        """Send `job`, wait for its report (a dict)."""
+        """Send the pytest `job`, wait for its report (a dict)."""
+        return self._ask(job)
+
+    def translate(self, sources, timeout):
+        """The Python of each IPython cell source, or None if that took too long
+        (:func:`translate_job`)."""
+        return self._ask({"translate": list(sources), "timeout": timeout})["python"]
+
+    def _ask(self, job):
         self.wait_ready()
         self.proc.stdin.write(json.dumps(job) + "\n")
         self.proc.stdin.flush()
