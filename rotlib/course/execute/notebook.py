@@ -28,6 +28,11 @@ from ..author.format import announced_role  # noqa: E402
 
 KERNEL_NAME = "rotlib-grader"
 
+TRANSLATION_TIMEOUT = 5.0
+"""CPU seconds the translation of one submission's IPython syntax may take."""
+MAX_SUBMISSION = 32 << 20
+"""Largest submitted file read as a notebook (a notebook of the course is ~100 KB)."""
+
 
 @dataclass
 class Part:
@@ -48,6 +53,7 @@ class Graded:
 
     notebook: object
     probes: dict = field(default_factory=dict)      # code cell index -> part id
+    guards: dict = field(default_factory=dict)      # code cell index -> its probe's index
     origin: dict = field(default_factory=dict)      # code cell index -> submission cell number
     student_cells: list = field(default_factory=list)  # (submission cell number, source)
     notes: dict = field(default_factory=dict)       # part id -> remarks for the feedback
@@ -60,9 +66,22 @@ class Graded:
         never runs, so it cannot call anything and is left out."""
         return "\n".join(python for _, python in self._python_cells)
 
+    def translate(self, worker, timeout=TRANSLATION_TIMEOUT):
+        """Translate the student's cells in `worker` (a child with a CPU-time and memory
+        limit, :func:`~.worker.translate_job`); if that fails, each cell is translated
+        roughly, line by line (:func:`_rough_python`)."""
+        sources = [source for _, source in self.student_cells]
+        python = worker.translate(sources, timeout)
+        if python is None:
+            python = [_rough_python(source) for source in sources]
+        self._translated = python
+
     @functools.cached_property
     def _python_cells(self):
-        cells = ((number, _as_python(source)) for number, source in self.student_cells)
+        translated = getattr(self, "_translated", None)
+        if translated is None:  # not translated by a worker: here (trusted input only)
+            translated = [as_python(source) for _, source in self.student_cells]
+        cells = zip((number for number, _ in self.student_cells), translated)
         return [(number, python) for number, python in cells if python]
 
     def cell_of_line(self, line):
@@ -75,21 +94,44 @@ class Graded:
         return None, line
 
 
-def _as_python(source, depth=0):
+def _compiles(source):
+    """`source` if it is Python as it is, else "" (a cell the translation could not do)."""
+    try:
+        ast.parse(source)
+        return source
+    except (SyntaxError, ValueError, RecursionError, MemoryError):
+        return ""
+
+
+def _rough_python(source):
+    """`source` made Python line by line, in linear time: a magic or shell line becomes its
+    argument where that is Python (``%time f(R)`` -> ``f(R)``), else ``pass``; "" if the
+    result still does not compile."""
+    lines = []
+    for line in source.splitlines():
+        body = line.lstrip()
+        if body.startswith(("%", "!")):
+            args = body.lstrip("%!").partition(" ")[2].strip()
+            body = args if args and _compiles(args) else "pass"
+        lines.append(line[:len(line) - len(line.lstrip())] + body)
+    return _compiles("\n".join(lines))
+
+
+def as_python(source, depth=0):
     """`source` (IPython syntax) as Python, followed by the Python inside its magics; ""
     if it does not compile."""
     from IPython.core.inputtransformer2 import TransformerManager
     try:
         python = TransformerManager().transform_cell(source)
         tree = ast.parse(python)
-    except (SyntaxError, ValueError):
+    except (SyntaxError, ValueError, RecursionError):
         return ""
     inner = []
     for node in ast.walk(tree):
         if (depth < 3 and isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
                 and node.func.attr in ("run_line_magic", "run_cell_magic")):
             args = [a.value for a in node.args[1:] if isinstance(a, ast.Constant)]
-            inner += [_as_python(str(a), depth + 1) for a in args]
+            inner += [as_python(str(a), depth + 1) for a in args]
     return "\n".join([python, *filter(None, inner)])
 
 
@@ -103,9 +145,11 @@ def read_submission(data):
     Raises
     ------
     Unreadable
-        With a short status: ``empty file``, ``not JSON``, ``not a notebook``,
-        ``invalid notebook``.
+        With a short status: ``file too large``, ``empty file``, ``not JSON``,
+        ``not a notebook``, ``invalid notebook``.
     """
+    if len(data) > MAX_SUBMISSION:
+        raise Unreadable(f"file too large (over {MAX_SUBMISSION >> 20} MB)")
     if not data.strip():
         raise Unreadable("empty file")
     try:
@@ -174,6 +218,39 @@ def _probe_positions(roles, parts):
     return positions
 
 
+PROBE_GUARD = """\
+# rotlib: the grader's next cell speaks for itself
+def __rotlib_guard():
+    import sys, threading
+    from ipykernel.kernelapp import IPKernelApp
+    shell = get_ipython()
+    for hooks in shell.events.callbacks.values():
+        hooks.clear()
+    shell.ast_transformers.clear()
+    for trace in (sys.settrace, sys.setprofile, threading.settrace, threading.setprofile):
+        trace(None)
+    kept = getattr(IPKernelApp, "rotlib_streams", None)
+    if kept:
+        sys.stdout, sys.stderr, write = kept
+        type(sys.stdout).write = write
+    sys.displayhook = shell.displayhook
+try:
+    __rotlib_guard()
+except BaseException:
+    pass
+finally:
+    globals().pop("__rotlib_guard", None)
+"""
+"""A cell of its own right before every probe: it drops the student's IPython event hooks
+(``pre_run_cell``, ``post_run_cell``, ...), AST transformers and trace functions, and gives
+back the kernel's own ``sys.stdout`` and ``sys.stderr``. So no hook of the student's sees the
+probe's source (its marker, its hidden inputs) or prints after it. The grader takes the *first*
+marker line of the probe cell (:func:`rotlib.course.grade.verdict._emitted`), and the marker is
+new for every run and appears nowhere the kernel can read before the probe runs (the graded
+notebook is outside the kernel's folder). Student code that runs before the probe can still
+patch what the probe calls: the probe's values are the student's, judged here."""
+
+
 def probe_source(part, marker):
     """The probe cell for `part`: code that runs the student's answer (a function on the
     instructor's hidden inputs) and prints `marker` + JSON of the values."""
@@ -202,6 +279,8 @@ def build(submission, parts, marker):
     def add_probes(index):
         for part in parts:
             if positions[part.id] == index:
+                graded.guards[len(cells)] = len(cells) + 1
+                cells.append(nbformat.v4.new_code_cell(PROBE_GUARD))
                 graded.probes[len(cells)] = part.id
                 cells.append(nbformat.v4.new_code_cell(probe_source(part, marker)))
 
