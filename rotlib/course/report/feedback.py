@@ -31,7 +31,11 @@ def feedback_text(result):
                       "only be its consequences: fix this one first.", ""]
         lines += [f"- {sentence(x)}" for x in result["problems"]]
         lines.append("")
-    if result.get("unsandboxed"):
+    mode = result.get("isolation")
+    if mode == "landlock":
+        lines += ["_(Graded with the Landlock sandbox only: bubblewrap's namespaces are not "
+                  "available on the grading machine.)_", ""]
+    elif mode == "none" or (mode is None and result.get("unsandboxed")):
         lines += ["_(Graded without the Landlock sandbox: it is not available here.)_", ""]
     return "\n".join(lines)
 
