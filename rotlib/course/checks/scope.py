@@ -50,25 +50,61 @@ class Statement:
     node: ast.stmt
 
 
-def cell_python(source, depth=0):
+TRANSFORM_LIMIT = 4096
+"""Characters of IPython syntax translated by IPython's own transformer where no limit on
+time holds (the grader's process): its cost grows with the square of the magic lines, so a
+longer cell is translated line by line (:func:`rough_python`), in linear time."""
+
+
+def cell_python(source, depth=0, bounded=True):
     """A cell's IPython source as Python, followed by the Python inside its magics
-    (``%time f(R)``, ``%%capture`` cells); ``""`` if it does not compile (it never runs)."""
+    (``%time f(R)``, ``%%capture`` cells); ``""`` if it does not compile (it never runs).
+    With `bounded`, a long cell is translated by :func:`rough_python` instead of IPython."""
     try:   # plain Python is its own translation (IPython's syntax is never valid Python)
         python, tree = source, ast.parse(source)
-    except (SyntaxError, ValueError):
-        try:
-            from IPython.core.inputtransformer2 import TransformerManager
-            python = TransformerManager().transform_cell(source)
-            tree = ast.parse(python)
-        except (ImportError, SyntaxError, ValueError):
+    except (SyntaxError, ValueError, RecursionError, MemoryError):
+        if bounded and len(source) > TRANSFORM_LIMIT:
+            python = rough_python(source)
+            tree = ast.parse(python) if python else None
+        else:
+            try:
+                from IPython.core.inputtransformer2 import TransformerManager
+                python = TransformerManager().transform_cell(source)
+                tree = ast.parse(python)
+            except (ImportError, SyntaxError, ValueError, RecursionError, MemoryError):
+                return ""
+        if tree is None:
             return ""
     inner = []
     for node in ast.walk(tree):
         if (depth < 3 and isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
                 and node.func.attr in ("run_line_magic", "run_cell_magic")):
             args = [a.value for a in node.args[1:] if isinstance(a, ast.Constant)]
-            inner += [cell_python(str(a), depth + 1) for a in args]
+            inner += [cell_python(str(a), depth + 1, bounded) for a in args]
     return "\n".join([python, *filter(None, inner)])
+
+
+def _compiles(source):
+    """`source` if it is Python as it is, else "" (a cell the translation could not do)."""
+    try:
+        ast.parse(source)
+        return source
+    except (SyntaxError, ValueError, RecursionError, MemoryError):
+        return ""
+
+
+def rough_python(source):
+    """`source` made Python line by line, in linear time: a magic or shell line becomes its
+    argument where that is Python (``%time f(R)`` -> ``f(R)``), else ``pass``; "" if the
+    result still does not compile."""
+    lines = []
+    for line in source.splitlines():
+        body = line.lstrip()
+        if body.startswith(("%", "!")):
+            args = body.lstrip("%!").partition(" ")[2].strip()
+            body = args if args and _compiles(args) else "pass"
+        lines.append(line[:len(line) - len(line.lstrip())] + body)
+    return _compiles("\n".join(lines))
 
 
 def statements(cells):

@@ -25,6 +25,7 @@ sys.modules.setdefault("rfc3987_syntax", None)
 import nbformat  # noqa: E402
 
 from ..author.format import announced_role  # noqa: E402
+from ..checks.scope import cell_python, rough_python  # noqa: E402
 
 KERNEL_NAME = "rotlib-grader"
 
@@ -58,81 +59,39 @@ class Graded:
     student_cells: list = field(default_factory=list)  # (submission cell number, source)
     notes: dict = field(default_factory=dict)       # part id -> remarks for the feedback
 
-    @property
-    def python_source(self):
-        """The student's cells that can run, as one Python source: what is scanned for
-        forbidden functions. IPython syntax is translated, and the code inside magics
-        (``%time f(R)``, ``%%capture`` cells) is scanned too. A cell that does not compile
-        never runs, so it cannot call anything and is left out."""
-        return "\n".join(python for _, python in self._python_cells)
-
     def translate(self, worker, timeout=TRANSLATION_TIMEOUT):
         """Translate the student's cells in `worker` (a child with a CPU-time and memory
         limit, :func:`~.worker.translate_job`); if that fails, each cell is translated
-        roughly, line by line (:func:`_rough_python`)."""
+        roughly, line by line (:func:`~..checks.scope.rough_python`)."""
         sources = [source for _, source in self.student_cells]
         python = worker.translate(sources, timeout)
         if python is None:
-            python = [_rough_python(source) for source in sources]
+            python = [rough_python(source) for source in sources]
         self._translated = python
 
     @functools.cached_property
     def _python_cells(self):
         translated = getattr(self, "_translated", None)
         if translated is None:  # not translated by a worker: here (trusted input only)
-            translated = [as_python(source) for _, source in self.student_cells]
+            translated = [cell_python(source) for _, source in self.student_cells]
         cells = zip((number for number, _ in self.student_cells), translated)
         return [(number, python) for number, python in cells if python]
 
+    @property
+    def translated(self):
+        """``{submission cell number: Python}`` of the student's cells that can run (IPython
+        syntax translated, the code inside magics appended): what is scanned for forbidden
+        functions. A cell that does not compile never runs and is left out."""
+        return dict(self._python_cells)
+
     def cell_of_line(self, line):
-        """(submission cell number, line in that cell) of `line` of :attr:`python_source`."""
+        """(submission cell number, line in that cell) of `line` of the cells' Python."""
         for number, python in self._python_cells:
             n = python.count("\n") + 1
             if line <= n:
                 return number, line
             line -= n
         return None, line
-
-
-def _compiles(source):
-    """`source` if it is Python as it is, else "" (a cell the translation could not do)."""
-    try:
-        ast.parse(source)
-        return source
-    except (SyntaxError, ValueError, RecursionError, MemoryError):
-        return ""
-
-
-def _rough_python(source):
-    """`source` made Python line by line, in linear time: a magic or shell line becomes its
-    argument where that is Python (``%time f(R)`` -> ``f(R)``), else ``pass``; "" if the
-    result still does not compile."""
-    lines = []
-    for line in source.splitlines():
-        body = line.lstrip()
-        if body.startswith(("%", "!")):
-            args = body.lstrip("%!").partition(" ")[2].strip()
-            body = args if args and _compiles(args) else "pass"
-        lines.append(line[:len(line) - len(line.lstrip())] + body)
-    return _compiles("\n".join(lines))
-
-
-def as_python(source, depth=0):
-    """`source` (IPython syntax) as Python, followed by the Python inside its magics; ""
-    if it does not compile."""
-    from IPython.core.inputtransformer2 import TransformerManager
-    try:
-        python = TransformerManager().transform_cell(source)
-        tree = ast.parse(python)
-    except (SyntaxError, ValueError, RecursionError):
-        return ""
-    inner = []
-    for node in ast.walk(tree):
-        if (depth < 3 and isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
-                and node.func.attr in ("run_line_magic", "run_cell_magic")):
-            args = [a.value for a in node.args[1:] if isinstance(a, ast.Constant)]
-            inner += [as_python(str(a), depth + 1) for a in args]
-    return "\n".join([python, *filter(None, inner)])
 
 
 class Unreadable(Exception):

@@ -81,8 +81,8 @@ def translate_job(job):
             os.close(read)
             sandbox._set_limits({"RLIMIT_CPU": max(1, int(job["timeout"])),
                                  "RLIMIT_AS": TRANSLATION_MEMORY}, hard=True)
-            from .notebook import as_python
-            data = json.dumps([as_python(c) for c in job["translate"]]).encode()
+            from ..checks.scope import cell_python
+            data = json.dumps([cell_python(c, bounded=False) for c in job["translate"]]).encode()
             if len(data) <= MAX_TRANSLATION:
                 with os.fdopen(write, "wb") as out:
                     out.write(data)

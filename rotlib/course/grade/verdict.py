@@ -174,8 +174,9 @@ def _verdict(part, emitted, graded, index):
     """(score in points, message, mistake) from the part's checker, run here; the checker
     also scans the student's cells that ran before the probe (cell `index`) for the part's
     forbidden functions, in the scope of the part's answer only."""
-    cells = graded.notebook.cells
-    before = [(graded.origin[i], cells[i].source) for i in sorted(graded.origin) if i < index]
+    python = graded.translated   # translated in a limited child of the worker
+    before = [(graded.origin[i], python.get(graded.origin[i], ""))
+              for i in sorted(graded.origin) if i < index]
     try:
         v = part.plan.judge(emitted, part.hidden, before)
         score = min(max(float(v.score), 0.0), 1.0)
