@@ -28,6 +28,8 @@ from .composition import compose
 from .euler import zyz_to_matrix, matrix_to_zyz
 from .rpy import rpy_to_matrix, matrix_to_rpy
 from .axis_angle import axis_angle_to_matrix, matrix_to_axis_angle
+from .quaternion import (matrix_to_quaternion, matrix_to_rotvec, quaternion_multiply,
+                         quaternion_to_matrix, rotvec_to_matrix, skew, slerp)
 from .singularity import (SINGULAR_TOL, near_gimbal_lock, rpy_singular_margin,
                           singular_margin, zyz_singular_margin)
 
@@ -38,6 +40,8 @@ __all__ = [
     "rotx", "roty", "rotz", "compose",
     "zyz_to_matrix", "matrix_to_zyz", "rpy_to_matrix", "matrix_to_rpy",
     "axis_angle_to_matrix", "matrix_to_axis_angle",
+    "matrix_to_quaternion", "quaternion_to_matrix", "quaternion_multiply",
+    "matrix_to_rotvec", "rotvec_to_matrix", "skew", "slerp",
     "SINGULAR_TOL", "near_gimbal_lock", "singular_margin",
     "zyz_singular_margin", "rpy_singular_margin",
 ]

@@ -113,6 +113,66 @@ def axis_angle_to_matrix(k, theta, degrees=False, normalize=True):
     ])
 
 
+def _vector(v, n, what):
+    v = sp.Matrix([_sym(x) for x in v])
+    if v.shape != (n, 1):
+        raise ValueError(f"{what} must have {n} components, got {v.shape[0]}")
+    return v
+
+
+def quaternion_to_matrix(q, normalize=True):
+    """R(q) for q = (w, x, y, z), scalar first: the entries 1 - 2(y² + z²), 2(xy - wz), ...
+
+    With ``normalize`` (as the numeric function) q is divided by its length; pass False when
+    the symbols stand for a unit quaternion, to get the textbook matrix.
+
+    Raises
+    ------
+    ValueError
+        If q is the zero quaternion.
+    """
+    q = _vector(q, 4, "quaternion")
+    if all(c.is_zero for c in q):
+        raise ValueError("quaternion must be non-zero: the zero quaternion is no rotation")
+    w, x, y, z = q
+    s = 2 / q.dot(q) if normalize else 2
+    return sp.Matrix([
+        [1 - s * (y**2 + z**2), s * (x * y - w * z), s * (x * z + w * y)],
+        [s * (x * y + w * z), 1 - s * (x**2 + z**2), s * (y * z - w * x)],
+        [s * (x * z - w * y), s * (y * z + w * x), 1 - s * (x**2 + y**2)],
+    ])
+
+
+def quaternion_multiply(p, q):
+    """The Hamilton product p q as a 4-component sympy Matrix (scalar first)."""
+    pw, px, py, pz = _vector(p, 4, "quaternion p")
+    qw, qx, qy, qz = _vector(q, 4, "quaternion q")
+    return sp.Matrix([pw * qw - px * qx - py * qy - pz * qz,
+                      pw * qx + px * qw + py * qz - pz * qy,
+                      pw * qy - px * qz + py * qw + pz * qx,
+                      pw * qz + px * qy - py * qx + pz * qw])
+
+
+def skew(w):
+    """[w]_x, with [w]_x v = w × v."""
+    x, y, z = _vector(w, 3, "vector")
+    return sp.Matrix([[0, -z, y], [z, 0, -x], [-y, x, 0]])
+
+
+def rotvec_to_matrix(w):
+    """exp([w]_x) in closed form: I + sin θ/θ [w]_x + (1 - cos θ)/θ² [w]_x², θ = |w|.
+
+    For w = θ k with k a unit vector of symbols, this is R_{k,θ} of the text (lesson 07
+    checks it against the series of the exponential).
+    """
+    w = _vector(w, 3, "rotation vector")
+    theta = sp.sqrt(w.dot(w))
+    if theta.is_zero:
+        return sp.eye(3)
+    W = skew(w)
+    return sp.eye(3) + sp.sin(theta) / theta * W + (1 - sp.cos(theta)) / theta**2 * W * W
+
+
 class ProductFormula:
     """A step sequence written as the product of basic rotations it amounts to.
 
