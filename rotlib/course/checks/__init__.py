@@ -44,10 +44,14 @@ from .matrices import (diagnose_compose_function as check_compose_function,
                        diagnose_matrix as check_matrix,
                        diagnose_nearest_rotation as check_nearest_rotation)
 from .plan import CheckPlan, plan_check
+from .quaternions import (diagnose_quaternion as check_quaternion,
+                          diagnose_quaternion_function as check_quaternion_function,
+                          diagnose_slerp as check_slerp)
 
 __all__ = ["check_angles", "check_axis_angle", "check_compose_function", "check_determinant",
            "check_inverse_function", "check_is_rotation_function", "check_matrix",
-           "check_nearest_rotation", "check_rotation_angle", "plan_check", "CheckPlan",
+           "check_nearest_rotation", "check_quaternion", "check_quaternion_function",
+           "check_rotation_angle", "check_slerp", "plan_check", "CheckPlan",
            "Verdict", "forbidden_uses", "student_params", "CHECKERS", "MISTAKES", "MATRIX_TOL"]
 
 

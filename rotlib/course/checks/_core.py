@@ -95,6 +95,29 @@ MISTAKES = {
                "test it on a few matrices of your own, singular ones included."),
     "timeout": ("Your function took too long on some inputs.",
                 "look for a loop that never ends."),
+    # quaternions (lesson 07)
+    "scalar_last": ("Your quaternion has the scalar last (x, y, z, w), as scipy and ROS store "
+                    "it; here the scalar comes first.", "write q = (w, x, y, z)."),
+    "scalar_first": ("Your quaternion has the scalar first (w, x, y, z); scipy and ROS expect "
+                     "it last.", "reorder it to (x, y, z, w)."),
+    "half_angle": ("Your quaternion uses the whole angle: q = (cos theta, k sin theta) is the "
+                   "rotation by 2 theta.", "a quaternion holds the half angle: "
+                                           "q = (cos(theta/2), k sin(theta/2))."),
+    "product_order": ("Your quaternion is the product in the other order ({detail}).",
+                      "R(p q) = R(p) R(q): as with matrices, a fixed-axis step multiplies on "
+                      "the left, a current-axis step on the right."),
+    "not_unit_quaternion": ("Your quaternion points the right way but is not a unit "
+                            "quaternion (|q| = {detail}).", "divide q by its norm."),
+    "linear_interpolation": ("Your answer interpolates the matrix entries linearly: the "
+                             "result is not a rotation.", "interpolate the rotation, e.g. "
+                             "R0 exp(t log(R0^T R1)) (slerp)."),
+    "euler_interpolation": ("Your answer interpolates Euler angles: a rotation, but not the "
+                            "one on the shortest path.", "slerp moves about one fixed axis "
+                            "at constant speed: R0 exp(t log(R0^T R1))."),
+    "long_arc": ("Your answer goes the long way round (more than a half turn).",
+                 "if q0 . q1 < 0, use -q1: q and -q are the same rotation."),
+    "t_reversed": ("Your answer is at 1 - t: it starts from R1.",
+                   "at t = 0 slerp gives R0, at t = 1 R1."),
     "wrong": ("This is not the right answer yet.", "{detail}"),
 }
 
