@@ -68,7 +68,8 @@ def diagnose_quaternion(value, steps=None, axis=None, angle=None, degrees=False,
     if steps is None and _same_rotation(first, _whole_angle(axis, angle)):
         return wrong("half_angle")
     if steps is not None and len(steps) > 1:
-        reversed_R = _compose(steps[::-1], degrees, FLIP.get)   # same factors, other order
+        # every frame flipped: the same basic factors, multiplied in the reverse order
+        reversed_R = _compose(steps, degrees, FLIP.get)
         swapped = rl.matrix_to_quaternion(reversed_R)
         if _same_rotation(first, swapped):
             return wrong("product_order", "q p where p q was asked")
