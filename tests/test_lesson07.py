@@ -1,11 +1,18 @@
 """Lesson 07 as shipped: its animation is stored as an animated PNG that needs no script,
-small enough to keep the notebook light, and its your-turn checks are stored unanswered."""
+small enough to keep the notebook light; its your-turn checks are stored unanswered, and the
+check names each classmate's mistake (that message is the task's hint)."""
 import base64
+import contextlib
 import io
 import pathlib
+import re
 
 import nbformat
+import numpy as np
 from PIL import Image
+
+import rotlib as rl
+from rotlib.course.checks import MISTAKES, check_quaternion, check_slerp
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 LESSON = ROOT / "notebooks" / "07_quaternions_and_exponential_coordinates.ipynb"
@@ -36,3 +43,25 @@ def test_your_turn_checks_are_stored_unanswered():
         check = nb.cells[i + 1]
         assert check.source.startswith("check_"), check.source
         assert "".join(o.get("text", "") for o in check.outputs).startswith("✘ Not answered yet.")
+
+
+def test_each_classmate_answer_is_named_for_its_mistake():
+    # the find-the-error tasks: the check's message on the classmate's answer is the hint
+    expected = {"classmate_T1": "half_angle", "classmate_T3": "long_arc"}
+    nb = nbformat.read(LESSON, 4)
+    found = {}
+    for i, cell in enumerate(nb.cells):
+        name = re.search(r"^classmate_T\d+", cell.source, re.M)
+        if "your-turn" in cell.metadata.get("tags", []) and name:
+            ns = {"np": np, "rl": rl, "check_quaternion": check_quaternion,
+                  "check_slerp": check_slerp}
+            exec(cell.source, ns)
+            check = nb.cells[i + 1].source
+            call = re.sub(r"^(check_\w+\()\w+", rf"\g<1>{name.group(0)}", check)
+            out = io.StringIO()
+            with contextlib.redirect_stdout(out):
+                exec(call, ns)
+            found[name.group(0)] = out.getvalue()
+    assert set(found) == set(expected)
+    for name, code in expected.items():
+        assert found[name].startswith("✘ " + MISTAKES[code][0].split("{")[0]), found[name]

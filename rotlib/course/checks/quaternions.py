@@ -109,10 +109,10 @@ def diagnose_slerp(value, R0, R1, t):
         return wrong("not_a_rotation", rotation_defect(R))
     if close(R, rl.slerp(R0, R1, 1 - t)):
         return wrong("t_reversed")
+    if close(R, _long_arc(R0, R1, t)):       # first: about one axis, Euler angles can be it
+        return wrong("long_arc")
     if close(R, _euler_lerp(R0, R1, t)):
         return wrong("euler_interpolation")
-    if close(R, _long_arc(R0, R1, t)):
-        return wrong("long_arc")
     return wrong("wrong", "R(t) = R0 exp(t log(R0^T R1)).")
 
 
