@@ -15,6 +15,7 @@ import pytest
 
 import rotlib as rl
 from rotlib.course import __main__ as course_cli
+from rotlib.course.report.escape import escape
 from rotlib.course.checks import (MISTAKES, check_quaternion, check_quaternion_function,
                                   check_slerp)
 
@@ -273,5 +274,5 @@ def test_mistakes_cost_their_parts_and_are_named(graded, student, replace, mista
     assert float(rows[student]["total"]) == sum(got.values())
     text = (feedback / f"{student}.md").read_text()
     for code in mistakes:
-        assert said(code) in text, (code, text)
+        assert escape(said(code)) in text, (code, text)   # feedback is Markdown-escaped
     assert "Traceback" not in text

@@ -75,7 +75,7 @@ def test_student_text_is_escaped():
     s = summarize("zyz_euler", PARTS, [evil])
     html, md = page(s), markdown(s)
     assert "<script>" not in html and "&lt;script&gt;" in html
-    assert "\n## my_zyz" not in md and "\\#\\# my\\_zyz" in md
+    assert "\n## my_zyz" not in md and "\\#\\# my_zyz" in md
     assert all("Total: 7" not in ln or ln.startswith("- ") for ln in md.splitlines())
 
 

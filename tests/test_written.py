@@ -79,7 +79,7 @@ def test_collect_grade_by_hand_and_merge(tmp_path):
     grades = {r["student"]: r for r in _rows(out / "grades.csv")}
     assert grades["ana"]["why_fixed"] == "2.5" and grades["ana"]["total"] == "4.5"
     assert "Right idea; say which frame" in (out / "feedback" / "ana.md").read_text()
-    assert "why\\_fixed | 3 | 1.25" in (out / "report.md").read_text()
+    assert "why_fixed | 3 | 1.25" in (out / "report.md").read_text()
     # written.csv kept the teacher's points ...
     (out / "written.csv").write_text(manual.read_text(encoding="utf-8"), encoding="utf-8")
     assert course_cli.main(common) == 0

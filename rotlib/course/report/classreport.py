@@ -6,8 +6,8 @@ that came from a submission (student ids, statuses, notes) is escaped before it 
 """
 import html
 import os
-import re
 
+from .escape import escape
 from .summary import histogram, summarize
 
 NAMES_SHOWN = 12
@@ -46,8 +46,7 @@ def terminal_lines(summary):
 
 def _md(text):
     """`text` as inert Markdown on one line: no markup, no line break of its own."""
-    text = re.sub(r"\s+", " ", str(text)).strip()
-    return re.sub(r"([\\`*_{}\[\]<>#!|~])", r"\\\1", text)  # no markup of its own
+    return escape(text)
 
 
 def _names(students):
@@ -111,7 +110,7 @@ font-variant-numeric:tabular-nums}.part table,table.wide{width:100%}.part td:fir
 
 
 def _h(text):
-    return html.escape(re.sub(r"\s+", " ", str(text)).strip())
+    return html.escape(escape(text, markdown=False))
 
 
 def page(summary):
