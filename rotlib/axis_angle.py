@@ -17,6 +17,7 @@ import numpy as np
 from ._backend import (SCALAR_TYPES, VECTOR, angles, chunks, finite_scalars, is_scalar,
                        matrix_from_angles, real_array)
 from .so3 import DEFAULT_TOL, apply_to_rotations
+from .quaternion import shepperd_row
 
 _DEFAULT_AXIS = (0.0, 0.0, 1.0)   # θ = 0: the axis is undefined; this is the convention
 _UPSCALE = 2.0 ** 600             # exact rescaling of vectors whose squares are subnormal
@@ -195,25 +196,9 @@ def axis_angle_to_matrix(k, theta, degrees=False):
 
 
 def _axis_angle(r, m):
-    """(kx, ky, kz, θ) from the quaternion q = (w, x, y, z) = (c_{θ/2}, s_{θ/2} k) of R.
-
-    The rows of the symmetric matrix 4 q q^T are sums and differences of the r_ij; the row
-    with the largest diagonal entry (Shepperd) is q up to a positive scale, well conditioned.
-    """
-    r11, r12, r13, r21, r22, r23, r31, r32, r33 = r
-    a, b, c = r32 - r23, r13 - r31, r21 - r12          # 4 w (x, y, z)
-    d, e, f = r12 + r21, r13 + r31, r23 + r32          # 4 (xy, xz, yz)
-    dw, dx = 1.0 + r11 + r22 + r33, 1.0 + r11 - r22 - r33   # 4 w², 4 x²
-    dy, dz = 1.0 - r11 + r22 - r33, 1.0 - r11 - r22 + r33   # 4 y², 4 z²
-    use_w, use_x, use_y = dw >= m.max(dx, dy, dz), dx >= m.max(dy, dz), dy >= dz
-
-    def pick(qw, qx, qy, qz):                          # the chosen row's entry
-        return m.where(use_w, qw, m.where(use_x, qx, m.where(use_y, qy, qz)))
-
-    w = pick(dw, a, b, c)
-    x = pick(a, dx, d, e)
-    y = pick(b, d, dy, f)
-    z = pick(c, e, f, dz)
+    """(kx, ky, kz, θ) from the quaternion q = (w, x, y, z) = (c_{θ/2}, s_{θ/2} k) of R,
+    taken (up to scale) from the best-conditioned row of 4 q q^T (:func:`shepperd_row`)."""
+    w, x, y, z = shepperd_row(r, m)
     n2 = x * x + y * y + z * z                         # (s_{θ/2} times the row's scale)²
     f = 1.0
     if m.extent(n2)[0] < sys.float_info.min:          # θ < ~1e-150: the squares lost digits,

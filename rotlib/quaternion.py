@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from ._backend import CHUNK, SCALAR, VECTOR, finite_scalars, real_array
+from ._backend import SCALAR, VECTOR, chunks, finite_scalars, real_array
 from .so3 import DEFAULT_TOL, apply_to_rotations
 
 
@@ -92,15 +92,15 @@ def quaternion_to_matrix(q):
     S = q.shape[:-1]
     flat = q.reshape(-1, 4)
     out = np.empty((flat.shape[0], 9))
-    for start in range(0, flat.shape[0], CHUNK):
-        c = flat[start:start + CHUNK].T.copy()           # (4, n): contiguous rows
+    for part in chunks(flat.shape[0]):
+        c = flat[part].T.copy()                          # (4, n): contiguous rows
         n2 = np.einsum("ij,ij->j", c, c)
         if not (n2.min() > 1e-300 and n2.max() < 1e300):   # zero, or squares out of range
-            c = _rescaled(c, S, start)
+            c = _rescaled(c, S, part.start)
             n2 = np.einsum("ij,ij->j", c, c)
         s = np.divide(2.0, n2, out=n2)
         for i, e in enumerate(_q_entries(c[0], c[1], c[2], c[3], s)):
-            out[start:start + CHUNK, i] = e
+            out[part, i] = e
     return out.reshape(S + (3, 3))
 
 
@@ -119,12 +119,12 @@ def _rescaled(c, S, start):
 # matrix -> quaternion
 
 
-def _shepperd(r, m):
-    """Unit q = (w, x, y, z) of the rotation with entries r, w >= 0.
+def shepperd_row(r, m):
+    """(w, x, y, z) of the rotation with entries r (row-major), up to a non-zero scale.
 
     The rows of the symmetric matrix 4 q q^T are sums and differences of the r_ij; the row
-    with the largest diagonal entry (Shepperd's method) is q up to a positive scale and is
-    well conditioned everywhere, θ = π included.
+    with the largest diagonal entry (Shepperd's method) is q times a scale of either sign,
+    well conditioned everywhere, θ = π included. The axis-angle inverse uses it too.
     """
     r11, r12, r13, r21, r22, r23, r31, r32, r33 = r
     a, b, c = r32 - r23, r13 - r31, r21 - r12          # 4 w (x, y, z)
@@ -133,10 +133,15 @@ def _shepperd(r, m):
     dy, dz = 1.0 - r11 + r22 - r33, 1.0 - r11 - r22 + r33   # 4 y², 4 z²
     use_w, use_x, use_y = dw >= m.max(dx, dy, dz), dx >= m.max(dy, dz), dy >= dz
 
-    def pick(qw, qx, qy, qz):
+    def pick(qw, qx, qy, qz):                          # the chosen row's entry
         return m.where(use_w, qw, m.where(use_x, qx, m.where(use_y, qy, qz)))
 
-    w, x, y, z = pick(dw, a, b, c), pick(a, dx, d, e), pick(b, d, dy, f), pick(c, e, f, dz)
+    return pick(dw, a, b, c), pick(a, dx, d, e), pick(b, d, dy, f), pick(c, e, f, dz)
+
+
+def _shepperd(r, m):
+    """Unit q = (w, x, y, z) of the rotation with entries r, w >= 0."""
+    w, x, y, z = shepperd_row(r, m)
     # the sign that makes w >= 0, and at w = 0 the first non-zero of x, y, z positive
     lead = m.where(w != 0, w, m.where(x != 0, x, m.where(y != 0, y, z)))
     inv = m.where(lead < 0, -1.0, 1.0) / m.sqrt(w * w + x * x + y * y + z * z)
@@ -220,10 +225,9 @@ def quaternion_multiply(p, q):
     p = np.broadcast_to(p, shape + (4,)).reshape(-1, 4)
     q = np.broadcast_to(q, shape + (4,)).reshape(-1, 4)
     out = np.empty((p.shape[0], 4))
-    for start in range(0, p.shape[0], CHUNK):
-        part = _hamilton(p[start:start + CHUNK].T, q[start:start + CHUNK].T)
-        for i, e in enumerate(part):
-            out[start:start + CHUNK, i] = e
+    for part in chunks(p.shape[0]):
+        for i, e in enumerate(_hamilton(p[part].T, q[part].T)):
+            out[part, i] = e
     return out.reshape(shape + (4,))
 
 
@@ -303,12 +307,12 @@ def rotvec_to_matrix(w):
     S = w.shape[:-1]
     flat = w.reshape(-1, 3)
     out = np.empty((flat.shape[0], 9))
-    for start in range(0, flat.shape[0], CHUNK):
-        x, y, z = flat[start:start + CHUNK].T.copy()        # contiguous rows
+    for part in chunks(flat.shape[0]):
+        x, y, z = flat[part].T.copy()                       # contiguous rows
         with np.errstate(over="ignore"):                  # huge vectors: recomputed by hypot
             c, r = _half_sinc(VECTOR, x, y, z)
         for i, e in enumerate(_q_entries(c, r * x, r * y, r * z, 2.0)):
-            out[start:start + CHUNK, i] = e
+            out[part, i] = e
     return out.reshape(S + (3, 3))
 
 

@@ -44,7 +44,7 @@ def test_single_matrix_agrees_with_the_batch(R):
     q = check_quaternion(R)
     np.testing.assert_array_equal(q, rl.matrix_to_quaternion(R[None])[0])
     np.testing.assert_allclose(rl.matrix_to_rotvec(R), rl.matrix_to_rotvec(R[None])[0],
-                               rtol=3e-16, atol=0)   # math vs numpy atan2: 1 ulp
+                               rtol=5e-16, atol=0)   # math vs numpy atan2 and hypot: 2 ulp
 
 
 @given(q=quaternions)
