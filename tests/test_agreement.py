@@ -36,10 +36,11 @@ ALLOWED = ("print(rl.matrix_to_zyz(rl.rotx(0.2)), rl.matrix_to_rpy(rl.rotx(0.2))
            "      rl.matrix_to_axis_angle(rl.rotx(0.2)), rl.is_rotation(np.eye(3)),\n"
            "      rl.nearest_rotation(np.eye(3)), rl.compose([('x', 0.1, 'fixed')]))")
 ROUNDED = {"zyz_euler": "forward", "rpy": "forward", "axis_angle": "forward",
-           "composition": "compose_fixed", "capstone": "nearest"}
+           "composition": "compose_fixed", "capstone": "nearest",
+           "quaternions": "from_axis_angle"}
 LIBRARY = {"zyz_euler": "matrix_to_zyz", "rpy": "matrix_to_rpy",
            "axis_angle": "matrix_to_axis_angle", "composition": "compose",
-           "capstone": "is_rotation"}
+           "capstone": "is_rotation", "quaternions": "matrix_to_quaternion"}
 
 
 def _answers(exercise):

@@ -151,7 +151,14 @@ def _rotlib_wire_up(forbid, tripped):
     import sys
     import types
     swapped = []
-    for label, fn, home in _rotlib_targets(forbid):
+    targets = list(_rotlib_targets(forbid))
+    codes = {fn.__code__: (label, home) for label, fn, home in targets}
+    known = {id(fn) for _, fn, _ in targets}
+    import gc   # copies made from a forbidden function's code (types.FunctionType(f.__code__...))
+    targets += [(codes[f.__code__][0], f, codes[f.__code__][1]) for f in gc.get_objects()
+                if type(f) is types.FunctionType and id(f) not in known
+                and f.__code__ in codes]
+    for label, fn, home in targets:
         twin = types.FunctionType(fn.__code__, fn.__globals__, fn.__name__, fn.__defaults__,
                                   fn.__closure__)
         twin.__kwdefaults__ = fn.__kwdefaults__

@@ -124,10 +124,12 @@ MISTAKES = {
                  "cases); the cases it had no time for count as failed.",
                  "remove what does not depend on the input from the function (printing, "
                  "sleeping, recomputing constants) and avoid Python loops over entries."),
-    "unverifiable": ("Your function could not be verified: your code uses {detail}, which "
-                     "hides what it runs; your teacher has been told and will look at it.",
+    "unverifiable": ("Your answer could not be verified: your code uses {detail}, which "
+                     "hides what it runs or changes what the check runs; your teacher has "
+                     "been told and will look at it.",
                      "call the functions you need directly, without exec, eval, run_cell, "
-                     "modules written to disk or changes to code objects."),
+                     "modules written to disk, changes to code objects or assignments to "
+                     "the attributes of modules."),
     # quaternions (lesson 07)
     "scalar_last": ("Your quaternion has the scalar last (x, y, z, w), as scipy and ROS store "
                     "it; here the scalar comes first.", "write q = (w, x, y, z)."),
@@ -153,6 +155,22 @@ MISTAKES = {
                    "at t = 0 slerp gives R0, at t = 1 R1."),
     "wrong": ("This is not the right answer yet.", "{detail}"),
 }
+
+
+def raised_name(text):
+    """What the feedback says of an exception the student's function raised on a test input:
+    the name of a built-in exception (``ZeroDivisionError``), never its message, which could
+    carry the hidden input out; any other exception is "an exception of your own"."""
+    import builtins
+    name = str(text).split(":", 1)[0].strip()
+    known = name in LIBRARY_EXCEPTIONS or (isinstance(getattr(builtins, name, None), type)
+                                           and issubclass(getattr(builtins, name), BaseException))
+    return name if known else "an exception of your own"
+
+
+LIBRARY_EXCEPTIONS = {"LinAlgError", "AxisError", "NotARotationError", "InputTypeError",
+                      "UsageError"}
+"""Exceptions of numpy, rotlib and IPython named in the feedback as they are."""
 
 
 def correct(detail=""):

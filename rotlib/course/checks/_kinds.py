@@ -8,7 +8,8 @@ from collections import Counter
 import numpy as np
 
 from . import _collect
-from ._core import Raised, Verdict, correct, decode, parse_emitted, register, wrong
+from ._core import (Raised, Verdict, correct, decode, parse_emitted, raised_name, register,
+                    wrong)
 
 NOT_EVALUATED = Verdict(0.0, "✘ Your answer could not be evaluated: nothing was reported "
                              "(did an earlier cell fail or hang?).", "not_evaluated")
@@ -129,7 +130,7 @@ class FunctionChecker(ValueChecker):
             return wrong("too_slow", f"{_collect.PART_BUDGET:g}")
         if isinstance(output, Raised) and not self.handles_errors:
             timeout = output.text.startswith("TimeoutError")
-            return wrong("timeout") if timeout else wrong("raised", output.text)
+            return wrong("timeout") if timeout else wrong("raised", raised_name(output.text))
         return self.diagnose(output, x, kw, **problem)
 
     def _aggregate(self, verdicts, kinds, calls, singular_text):

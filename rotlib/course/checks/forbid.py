@@ -198,6 +198,80 @@ def scan(stmts, forbid):
             [(w, c, n) for w, (c, n) in hidden.items()])
 
 
+TAMPERED_MODULES = {"builtins", "sys", "time", "signal", "os", "operator", "gc", "types",
+                    "inspect", "threading", "json", "math", "IPython", "numpy", "rotlib",
+                    "scipy", "importlib", "contextlib", "io", "pickle", "functools"}
+"""Modules whose attributes the grading code relies on: assigning to one of them (anywhere
+in the notebook) changes what the checks run, whatever part the cell belongs to."""
+
+TAMPERED_SHELL = {"input_transformers_cleanup", "input_transformers_post", "ast_transformers",
+                  "events", "set_custom_exc", "register_magic_function", "displayhook",
+                  "display_pub", "run_cell", "run_code", "ex", "ev"}
+"""Attributes of IPython's shell that let code run before, around or instead of a cell."""
+
+
+def tampering(stmts):
+    """Constructs anywhere in the notebook that change the grading environment itself.
+
+    Assigning to a module attribute (``builtins.exec = f``, ``time.monotonic = ...``,
+    ``rl.matrix_to_zyz = ...``), ``setattr`` on a module, rebinding ``get_ipython``,
+    ``__builtins__``, or touching IPython's input transformers, events or runners: any of these
+    can make the check see something else than the student's code does, so a part that forbids
+    functions (or a function part, whose time the check measures) cannot be verified.
+
+    Returns
+    -------
+    list of (what, cell key, line)
+        One entry per distinct construct, first use first.
+    """
+    if not stmts:
+        return []
+    aliases = _aliases(ast.Module(body=[s.node for s in stmts], type_ignores=[]))
+    modules = TAMPERED_MODULES | {k for k, v in aliases.items()
+                                  if v.split(".")[0] in TAMPERED_MODULES}
+    found = {}
+    for s in stmts:
+        for node in ast.walk(s.node):
+            what = _tamper(node, modules)
+            if what:
+                found.setdefault(what, (s.cell, getattr(node, "lineno", 0)))
+    return [(w, c, n) for w, (c, n) in found.items()]
+
+
+def _tamper(node, modules):
+    """What `node` does to the grading environment, in a few words, or None."""
+    targets = []
+    if isinstance(node, (ast.Assign, ast.AugAssign, ast.AnnAssign)):
+        targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+    elif isinstance(node, ast.Delete):
+        targets = node.targets
+    for target in targets:
+        if isinstance(target, ast.Attribute) and isinstance(target.value, ast.Name) \
+                and target.value.id in modules:
+            return f"an assignment to {target.value.id}.{target.attr}"
+        if isinstance(target, ast.Name) and target.id in ("get_ipython", "__builtins__"):
+            return f"a new {target.id}"
+    if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)) \
+            and node.name == "get_ipython":
+        return "a new get_ipython"
+    if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) \
+            and node.func.id in ("setattr", "delattr") and node.args \
+            and isinstance(node.args[0], ast.Name) and node.args[0].id in modules:
+        return f"{node.func.id} on {node.args[0].id}"
+    if isinstance(node, ast.Attribute) and node.attr in TAMPERED_SHELL \
+            and _on_shell(node.value):
+        return f"IPython's {node.attr}"
+    if isinstance(node, ast.Name) and node.id == "__builtins__":
+        return "__builtins__"
+    return None
+
+
+def _on_shell(node):
+    """Is `node` the IPython shell (``get_ipython()``, ``ip`` from it is not followed)?"""
+    return isinstance(node, ast.Call) and isinstance(node.func, ast.Name) \
+        and node.func.id == "get_ipython"
+
+
 def where(cell, line):
     """`` (cell K, line M)`` or `` (line M)`` for a use."""
     return f" (cell {cell}, line {line})" if cell is not None else f" (line {line})"

@@ -6,7 +6,7 @@ import numpy as np
 import rotlib as rl
 
 from ._core import (MATRIX_TOL, ROUNDED_TOL, Raised, as_array, close, correct,
-                    rotation_defect, wrong)
+                    raised_name, rotation_defect, wrong)
 from ._kinds import function_checker, value_checker
 
 FLIP = {"fixed": "current", "current": "fixed"}
@@ -229,7 +229,7 @@ def diagnose_is_rotation_function(output, M, kw):
         return wrong("not_answered")
     category = _is_rotation_category(M)
     if isinstance(output, Raised):
-        return wrong(MISSED[category]) if category == "nan" else wrong("raised", output.text)
+        return wrong(MISSED[category]) if category == "nan" else wrong("raised", raised_name(output.text))
     if not isinstance(output, bool):
         return wrong("wrong_shape", "expected True or False")
     return correct() if output == (category == "rotation") else wrong(MISSED[category])

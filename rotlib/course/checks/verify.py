@@ -24,23 +24,25 @@ import re
 import sys
 
 from ._core import Verdict, as_json, parse_emitted, wrong
-from .forbid import scan, where
+from .forbid import scan, tampering, where
 from .scope import statements, scope
 
 UNVERIFIABLE_NOTE = "could not be verified"
 
 
-def static_verdict(stmts, answer_expr, forbid, located=True):
+def static_verdict(stmts, answer_expr, forbid, located=True, is_function=False):
     """``(forbidden verdict or None, [unverifiable verdict])`` from the part's scope in
-    ``stmts``; ``located``: name the cell and line of each use (the grader's feedback)."""
-    if not forbid or not answer_expr:
-        return None, []
-    found, hidden = scan(scope(stmts, answer_expr), forbid)
-
+    ``stmts`` and, for a part that forbids functions or is a function, from what anywhere in
+    the notebook changes the grading environment (:func:`.forbid.tampering`); ``located``:
+    name the cell and line of each use (the grader's feedback)."""
     def text(uses):
         return ", ".join(w + (where(c, n) if located else "") for w, c, n in uses)
+    found, hidden = scan(scope(stmts, answer_expr), forbid) if forbid and answer_expr \
+        else ([], [])
     if found:
         return wrong("forbidden", text(found)), []
+    if forbid or is_function:
+        hidden = hidden + tampering(stmts)
     return None, ([wrong("unverifiable", text(hidden))] if hidden else [])
 
 
@@ -66,7 +68,8 @@ def _forbidden_name(name, forbid):
 def judge(checker, emitted_json, hidden_source, problem, stmts, answer_expr, forbid,
           located=True):
     """The part's verdict (see the module docstring)."""
-    forbidden, hiding = static_verdict(stmts, answer_expr, forbid, located)
+    forbidden, hiding = static_verdict(stmts, answer_expr, forbid, located,
+                                       checker.is_function)
     verdict = forbidden or call_verdict(emitted_json, forbid)
     if verdict is None and hiding:
         verdict = hiding[0]
@@ -81,7 +84,7 @@ def self_check(checker, answer, problem, forbid):
     forbid = tuple(forbid or ())
     data = _collect._rotlib_collect(lambda: answer, "self-check", forbid=forbid,
                                     **checker.collect_args(problem, None))
-    stmts, answer_expr = kernel_scope(answer) if forbid else ([], None)
+    stmts, answer_expr = kernel_scope(answer) if forbid or checker.is_function else ([], None)
     return judge(checker, as_json(data), None, problem, stmts, answer_expr, forbid,
                  located=False)
 

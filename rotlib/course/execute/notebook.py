@@ -182,10 +182,15 @@ PROBE_GUARD = """\
 def __rotlib_guard():
     import sys, threading
     from ipykernel.kernelapp import IPKernelApp
-    shell = get_ipython()
+    shell = IPKernelApp.instance().shell   # the kernel's own, whatever get_ipython now is
     for hooks in shell.events.callbacks.values():
         hooks.clear()
     shell.ast_transformers.clear()
+    shell.input_transformers_post.clear()
+    manager = shell.input_transformer_manager
+    from IPython.core.inputtransformer2 import TransformerManager
+    manager.cleanup_transforms[:] = TransformerManager().cleanup_transforms
+    manager.line_transforms[:] = TransformerManager().line_transforms
     for trace in (sys.settrace, sys.setprofile, threading.settrace, threading.setprofile):
         trace(None)
     kept = getattr(IPKernelApp, "rotlib_streams", None)
@@ -201,7 +206,8 @@ finally:
     globals().pop("__rotlib_guard", None)
 """
 """A cell of its own right before every probe: it drops the student's IPython event hooks
-(``pre_run_cell``, ``post_run_cell``, ...), AST transformers and trace functions, and gives
+(``pre_run_cell``, ``post_run_cell``, ...), AST and input transformers (IPython's own put
+back) and trace functions, found on the kernel's shell itself (not ``get_ipython``), and gives
 back the kernel's own ``sys.stdout`` and ``sys.stderr``. So no hook of the student's sees the
 probe's source (its marker, its hidden inputs) or prints after it. The grader takes the *first*
 marker line of the probe cell (:func:`rotlib.course.grade.verdict._emitted`), and the marker is

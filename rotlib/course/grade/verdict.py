@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from ..author.written import collect_answers
+from ..checks._core import raised_name
 from ..execute import notebook as graded_nb
 from ..execute.run import execute
 from ..execute.sandbox import scratch_folder
@@ -105,7 +106,7 @@ def _failures(graded, cells):
         if index in graded.probes or r["outcome"] == "passed":
             continue
         what = {"timeout": "timed out", "kernel died": "the kernel died"}.get(
-            r["outcome"], r.get("ename") or "an error")
+            r["outcome"], raised_name(r["ename"]) if r.get("ename") else "an error")
         line = _syntax_line(graded.notebook.cells[index].source) if r.get("ename") in SYNTAX \
             else None
         out.append((index, _where(graded, index), what, line))
@@ -203,7 +204,7 @@ def _problems(graded, records, cells, final, reply, options):
         if r["outcome"] == "error" and r.get("ename") == "NameError" and problems:
             continue
         if r["outcome"] == "error":
-            what = "syntax error" if r.get("ename") in SYNTAX else f"{r['ename']}"
+            what = "syntax error" if r.get("ename") in SYNTAX else raised_name(r.get("ename"))
             problems.append(f"{what} in {where}")
         elif r["outcome"] in ("timeout", "kernel died"):
             problems.append(("timed out" if r["outcome"] == "timeout" else "kernel died")
