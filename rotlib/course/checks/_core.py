@@ -46,6 +46,9 @@ class Unsupported:
 
 # code: (what is wrong, hint). The sentences never contain a number of the expected answer.
 MISTAKES = {
+    "answer_cell_failed": ("Your answer cell (# ANSWER {detail}) raised an error when you last "
+                           "ran it, so this check would judge an older value.",
+                           "fix the error in that cell and run it again, then this one."),
     "not_answered": ("Not answered yet.",
                      "replace the placeholder by your answer, run that cell, then this one."),
     "not_evaluated": ("Your answer could not be evaluated ({detail}).",

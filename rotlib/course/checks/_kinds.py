@@ -201,7 +201,11 @@ def problem_as_written(name, problem, frame):
 
 def _report(checker, answer, problem, forbid):
     """Print the verdict of the self-check; a bug in a checker must not reach the student."""
-    from . import verify
+    from . import hints, verify
+    failed = hints.answer_failed(verify.current_cell())
+    if failed:
+        print(wrong("answer_cell_failed", failed).message + "\n", end="", flush=True)
+        return
     try:
         verdict = verify.self_check(checker, answer, problem, forbid)
     except Exception as exc:  # pragma: no cover - a checker bug, reported, not raised

@@ -233,22 +233,28 @@ HALF_TURN = np.array([[-1.0, -4, 8], [-4, -7, -4], [8, -4, -1]]) / 9   # k = (2,
 
 def public_rotations(convention):
     """The self-check's inputs for an inverse function: random rotations, exact singular
-    cases (exact zeros), and rotations 1e-4 to 1e-10 from a singular case."""
+    cases (exact zeros), and rotations 1e-4 to 1e-10 from a singular case, computed as
+    products so that their entries carry rounding noise, as a notebook's do (the text's
+    formulas lose digits there; exact-looking inputs would hide that)."""
     rng = np.random.default_rng(7)
     random = [rl.zyz_to_matrix(*rng.uniform(-3, 3, 3)) for _ in range(5)]
     pi = math.pi
+    def zyz(phi, theta, psi):    # products, as a notebook computes them: rounding noise
+        return rl.rotz(phi) @ rl.roty(0.7) @ rl.roty(theta - 0.7) @ rl.rotz(psi)
+
+    def rpy(phi, theta, psi):
+        return rl.rotz(phi) @ rl.roty(0.6) @ rl.roty(theta - 0.6) @ rl.rotx(psi)
+
+    def kt(k, theta):
+        return rl.axis_angle_to_matrix(k, 0.4) @ rl.axis_angle_to_matrix(k, theta - 0.4)
     singular = {"zyz": [np.eye(3), rl.rotz(0.8), rl.rotz(-2.0) @ RX180,
-                        rl.zyz_to_matrix(0.4, 1e-4, 0.3), rl.zyz_to_matrix(-1.2, pi - 1e-7, 2.1),
-                        rl.zyz_to_matrix(2.5, 1e-10, -0.7)],
+                        zyz(0.4, 1e-4, 0.3), zyz(-1.2, pi - 1e-7, 2.1), zyz(2.5, 1e-10, -0.7)],
                 "rpy": [RY90, RY90 @ rl.rotx(0.6), RY90.T @ rl.rotx(-1.1),
-                        rl.rpy_to_matrix(0.3, pi / 2 - 1e-4, 0.2),
-                        rl.rpy_to_matrix(-1.0, -pi / 2 + 1e-7, 2.0),
-                        rl.rpy_to_matrix(0.8, pi / 2 - 1e-10, -0.4)],
-                "axis_angle": [np.eye(3), RX180, HALF_TURN,
-                               rl.axis_angle_to_matrix([1, 2, 2], pi - 1e-4),
-                               rl.axis_angle_to_matrix([0, 1, -1], 1e-7),
-                               rl.axis_angle_to_matrix([3, -1, 2], pi - 1e-9),
-                               rl.axis_angle_to_matrix([1, 1, 1], 1e-10)]}
+                        rpy(0.3, pi / 2 - 1e-4, 0.2), rpy(-1.0, -pi / 2 + 1e-7, 2.0),
+                        rpy(0.8, pi / 2 - 1e-10, -0.4)],
+                "axis_angle": [np.eye(3), RX180, HALF_TURN, kt([1, 2, 2], pi - 1e-4),
+                               kt([0, 1, -1], 1e-7), kt([3, -1, 2], pi - 1e-9),
+                               kt([1, 1, 1], 1e-10)]}
     return random + singular[convention]
 
 

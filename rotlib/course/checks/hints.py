@@ -10,8 +10,15 @@ traceback followed by::
 
 Outside IPython nothing is installed. A kernel restarted without running the setup cell again
 has no handler yet: there the plain traceback is all Python can give.
+
+It also remembers whether each ``# ANSWER part`` cell raised when it last ran
+(:func:`answer_failed`): a check would otherwise judge the value an earlier run left in the
+kernel, and say ✔ for an answer whose cell no longer runs.
 """
 import re
+
+_ANSWER_RUNS = {}
+"""part id -> did its ANSWER cell raise when it last ran (in this kernel)?"""
 
 
 def hint(exc):
@@ -41,4 +48,23 @@ def install():
     if shell.custom_exceptions not in ((), (NameError,)):  # someone else's handler: keep it
         return False
     shell.set_custom_exc((NameError,), _show_with_hint)
+    if _record_answer_run not in shell.events.callbacks.get("post_run_cell", []):
+        shell.events.register("post_run_cell", _record_answer_run)
     return True
+
+
+def _record_answer_run(result):
+    """post_run_cell: note whether a ``# ANSWER part`` cell raised."""
+    from ..author.format import announced_role
+    raw = getattr(getattr(result, "info", None), "raw_cell", "") or ""
+    role = announced_role(raw.split("\n", 1)[0])
+    if role and role[0] == "ANSWER":
+        _ANSWER_RUNS[role[1]] = not result.success
+
+
+def answer_failed(check_source):
+    """The part id if the CHECK cell `check_source` belongs to a part whose ANSWER cell raised
+    when it last ran, else None."""
+    from ..author.format import announced_role
+    role = announced_role(str(check_source).split("\n", 1)[0])
+    return role[1] if role and role[0] == "CHECK" and _ANSWER_RUNS.get(role[1]) else None

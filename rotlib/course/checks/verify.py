@@ -97,6 +97,12 @@ def _user_globals():
     return frame.f_globals if frame is not None else {}
 
 
+def current_cell():
+    """The source of the cell now running in IPython (the CHECK cell), or ""."""
+    history = _user_globals().get("In")
+    return str(history[-1]) if isinstance(history, list) and history else ""
+
+
 def kernel_scope(answer):
     """``(statements, answer expression)`` that the self-check scans: the cells of the
     input history before the running CHECK cell, or the live function's source."""
