@@ -1,5 +1,8 @@
 """Shared pytest configuration of rotlib's tests: the hypothesis profile and seeded sets.
 
+The browser tests' screenshots (``record_property("screenshot", path)``) are listed at the end
+of the run, with pytest-xdist too (properties travel with the reports).
+
 Profile "rotlib" (loaded unless HYPOTHESIS_PROFILE names another): no deadline (the first
 call of a function pays numpy's warm-up), a modest number of examples so that the whole
 suite stays well under a minute on two cores, and, when CI is set, derandomised examples
@@ -7,11 +10,15 @@ and no example database, so that a CI run is reproducible and writes nothing.
 """
 
 import os
+import pathlib
+import sys
 
 import pytest
 from hypothesis import HealthCheck, settings
 
 _CI = bool(os.environ.get("CI"))
+# the course folder, for ``import run`` (the README's two commands)
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
 settings.register_profile(
     "rotlib",
@@ -35,3 +42,13 @@ from strategies import sample_sets  # noqa: E402
 def sets():
     """Seeded batches of 2000 rotations per named set (see strategies.sample_sets)."""
     return sample_sets(n=2000)
+
+
+def pytest_terminal_summary(terminalreporter):
+    """List the screenshots the browser tests took, so a failing run can be looked at."""
+    paths = [value for reports in terminalreporter.stats.values() for report in reports
+             for name, value in getattr(report, "user_properties", ()) if name == "screenshot"]
+    if paths:
+        terminalreporter.section("browser screenshots")
+        for path in dict.fromkeys(paths):
+            terminalreporter.write_line(path)

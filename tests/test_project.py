@@ -1,7 +1,11 @@
-"""The project's promises to a newcomer: the README's commands are the ones CI runs, and
-environment.txt pins every version."""
+"""The project's promises to a newcomer: the README's commands are the ones CI runs, they
+install only what changed, and environment.txt pins every version."""
 import pathlib
 import re
+
+import pytest
+
+import run  # the README's two commands (conftest puts the course folder on sys.path)
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
@@ -13,18 +17,71 @@ def readme_commands():
 
 
 def test_readme_has_two_commands_lab_and_tests():
-    lab, tests = readme_commands()
-    # served from the project folder (a folder argument would hide exercises/ from the
-    # file browser and break the lessons' links to the sets), opening an existing lesson
-    assert "-m jupyter lab --LabApp.default_url=/lab/tree/" in lab
-    lesson = lab.split("/lab/tree/", 1)[1].split()[0]
-    assert (ROOT / lesson).is_file(), lesson
-    assert tests.endswith("-m pytest")
+    assert readme_commands() == ["python3 run.py lab", "python3 run.py test"]
 
 
 def test_ci_runs_the_readme_test_command_verbatim():
+    ci = (ROOT / ".ci" / "run").read_text().splitlines()
+    assert readme_commands()[1] in ci
+    assert ci[-1] == readme_commands()[1], "the test command is not the last thing CI runs"
+
+
+def test_ci_installs_what_the_browser_and_sandbox_need():
     ci = (ROOT / ".ci" / "run").read_text()
-    assert readme_commands()[1] in ci.splitlines()
+    assert re.search(r"apt-get install -y .*\bchromium\b.*\bbubblewrap\b", ci)
+    assert "command -v chromium" in ci and "command -v bwrap" in ci
+
+
+def test_lab_command_opens_lesson_1_with_the_browser_at_the_course_folder():
+    # served from the project folder (a folder argument would hide exercises/ from the
+    # file browser and break the lessons' links to the sets), opening an existing lesson
+    assert (ROOT / run.FIRST_LESSON).is_file()
+    assert run.LESSON_URL == f"/lab/tree/{run.FIRST_LESSON}?file-browser-path=/"
+    line = run.command("lab", ["--no-browser"], python="python")
+    assert line[:3] == ["python", "-m", "jupyterlab"] and line[-1] == "--no-browser"
+    assert f"--LabApp.default_url={run.START_PATH}" in line
+    assert "--KernelManager.transport_encryption=auto" in line
+
+
+@pytest.mark.parametrize("uid, allowed", [(0, True), (1000, False)])
+def test_lab_command_allows_root_only_as_root(monkeypatch, uid, allowed):
+    monkeypatch.setattr(run.os, "geteuid", lambda: uid, raising=False)
+    assert ("--allow-root" in run.command("lab")) is allowed
+
+
+def fake_course(tmp_path):
+    for name in run.ENVIRONMENT_FILES:
+        (tmp_path / name).write_text(f"{name} v1\n")
+    venv = tmp_path / ".venv"
+    run.venv_python(venv).parent.mkdir(parents=True)
+    run.venv_python(venv).write_text("")
+    return tmp_path, venv
+
+
+def test_environment_is_reinstalled_only_when_its_files_change(tmp_path, monkeypatch):
+    root, venv = fake_course(tmp_path)
+    installs = []
+    monkeypatch.setattr(run.subprocess, "run", lambda line, **kw: installs.append(line))
+    run.ensure_environment(root, venv)
+    assert len(installs) == 1 and installs[0][1:4] == ["-m", "pip", "install"]
+    run.ensure_environment(root, venv)  # a relaunch: no pip
+    assert len(installs) == 1
+    (root / "environment.txt").write_text("numpy==9\n")
+    assert not run.environment_is_current(root, venv)
+    run.ensure_environment(root, venv)
+    assert len(installs) == 2
+
+
+def test_a_failed_install_is_redone(tmp_path, monkeypatch):
+    root, venv = fake_course(tmp_path)
+
+    def failing_pip(line, **kw):
+        raise run.subprocess.CalledProcessError(1, line)
+
+    monkeypatch.setattr(run.subprocess, "run", failing_pip)
+    with pytest.raises(run.subprocess.CalledProcessError):
+        run.ensure_environment(root, venv)
+    assert not run.environment_is_current(root, venv)
 
 
 def test_environment_pins_every_requirement():

@@ -1,0 +1,131 @@
+"""The course's two commands: ``python3 run.py lab`` opens it, ``python3 run.py test`` tests it.
+
+Both first make sure ``.venv/`` holds exactly what ``environment.txt`` pins: the environment is
+created and installed on the first run, and again only when ``environment.txt`` or
+``pyproject.toml`` changed since the last successful install (their hash is kept in
+``.venv/environment.sha256``). A relaunch therefore starts JupyterLab in seconds instead of
+re-running pip. Everything after the command word is passed on, to ``jupyter lab`` or to
+``pytest`` (``python3 run.py test tests/test_basic.py -n 0``).
+
+Standard library only: this file runs with any Python 3 before the environment exists.
+"""
+import hashlib
+import os
+import pathlib
+import subprocess
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parent
+VENV = ROOT / ".venv"
+STAMP = VENV / "environment.sha256"
+# what the installed environment is made of: the pins, and rotlib's own metadata (``-e .``)
+ENVIRONMENT_FILES = ("environment.txt", "pyproject.toml")
+FIRST_LESSON = "notebooks/01_fixed_vs_current_frame.ipynb"
+# JupyterLab's address of lesson 1 with its file browser at the course folder. It holds a query,
+# which Jupyter's printed "copy and paste this URL" lines would break by appending "?token=";
+# so the server's default URL is a plain path that redirects here (see the extension below).
+LESSON_URL = f"/lab/tree/{FIRST_LESSON}?file-browser-path=/"
+START_PATH = "/course"
+EXTENSION = pathlib.Path(__file__).stem  # this file, imported by the server from the course folder
+
+
+def venv_python(venv=VENV):
+    """The interpreter of the course's virtual environment."""
+    scripts = "Scripts" if os.name == "nt" else "bin"
+    return venv / scripts / ("python.exe" if os.name == "nt" else "python")
+
+
+def environment_hash(root=ROOT):
+    """SHA-256 of the files that decide what is installed."""
+    digest = hashlib.sha256()
+    for name in ENVIRONMENT_FILES:
+        digest.update(name.encode() + b"\0" + (root / name).read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+def environment_is_current(root=ROOT, venv=VENV):
+    """True when ``venv`` was installed, completely, from the current environment files."""
+    stamp = venv / STAMP.name
+    return (venv_python(venv).is_file() and stamp.is_file()
+            and stamp.read_text().strip() == environment_hash(root))
+
+
+def ensure_environment(root=ROOT, venv=VENV):
+    """Create ``venv`` and install ``environment.txt`` into it, unless it is already current.
+
+    The stamp is written only after pip succeeded, so an interrupted install is redone.
+    """
+    if environment_is_current(root, venv):
+        return
+    print(f"run.py: installing environment.txt into {venv.name}/ "
+          "(first run or changed pins; a few minutes)", flush=True)
+    if not venv_python(venv).is_file():
+        subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    subprocess.run([str(venv_python(venv)), "-m", "pip", "install", "--disable-pip-version-check",
+                    "-r", str(root / "environment.txt")], check=True, cwd=root,
+                   stdin=subprocess.DEVNULL)
+    (venv / STAMP.name).write_text(environment_hash(root) + "\n")
+
+
+def is_root():
+    """Whether this process runs as root (Docker and CI do), where Jupyter wants consent."""
+    return hasattr(os, "geteuid") and os.geteuid() == 0
+
+
+def lab_arguments():
+    """The ``jupyter lab`` options of the course.
+
+    - opens lesson 1, with the file browser at the course folder, not in ``notebooks/``;
+    - ``--allow-root`` only as root: without it, JupyterLab refuses to start there;
+    - kernels talk to the server over Unix sockets in Jupyter's private runtime folder instead
+      of plain-text TCP on localhost (the kernel warns about the latter at every start).
+    """
+    arguments = [f"--ServerApp.jpserver_extensions={EXTENSION}=True",
+                 f"--LabApp.default_url={START_PATH}"]
+    if os.name != "nt":
+        arguments.append("--KernelManager.transport_encryption=auto")
+    if is_root():
+        arguments.append("--allow-root")
+    return arguments
+
+
+def command(name, extra=(), python=None):
+    """The command line that ``run.py NAME`` runs once the environment is current."""
+    python = str(python or venv_python())
+    if name == "lab":
+        return [python, "-m", "jupyterlab", *lab_arguments(), *extra]
+    if name == "test":
+        return [python, "-m", "pytest", *extra]
+    raise SystemExit(f"run.py: unknown command {name!r}; use 'lab' or 'test'")
+
+
+def _jupyter_server_extension_points():
+    """This file is also a Jupyter server extension (loaded by ``lab_arguments``)."""
+    return [{"module": EXTENSION}]
+
+
+def _load_jupyter_server_extension(serverapp):
+    """Serve ``/course``: a redirect to lesson 1 that keeps the query (the login token)."""
+    from jupyter_server.base.handlers import RedirectWithParams
+    from jupyter_server.utils import url_path_join
+
+    base = serverapp.web_app.settings["base_url"]
+    serverapp.web_app.add_handlers(".*$", [(url_path_join(base, START_PATH), RedirectWithParams,
+                                            {"url": url_path_join(base, LESSON_URL),
+                                             "permanent": False})])
+
+
+def main(argv):
+    if not argv or argv[0] not in ("lab", "test"):
+        raise SystemExit(__doc__.split("\n\n", 1)[0] + "\nusage: python3 run.py lab|test [ARGS...]")
+    name, extra = argv[0], argv[1:]
+    ensure_environment()
+    os.chdir(ROOT)  # JupyterLab serves, and pytest collects, the course folder
+    line = command(name, extra)
+    if os.name == "nt":  # no exec on Windows: wait and pass the exit status on
+        raise SystemExit(subprocess.call(line))
+    os.execv(line[0], line)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
