@@ -7,11 +7,12 @@ plain functions that take the page and a notebook path and return the problems t
 same functions are run on deliberately broken notebooks (``test_the_checks_catch_...``) to show
 that they can fail.
 
-Screenshots of every page go to a temporary folder; their paths are listed at the end of the
-pytest run ("browser screenshots"). Without Chromium these tests are skipped, except in CI
+Screenshots of every page go to a temporary folder (``rotlib-browser-screenshots-*``); their
+paths are listed at the end of the pytest run ("browser screenshots"). Without Chromium these tests are skipped, except in CI
 (``CI`` set), where that is a failure.
 """
 import base64
+import contextlib
 import hashlib
 import importlib.util
 import io
@@ -24,6 +25,7 @@ import shutil
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 import urllib.request
 
@@ -115,8 +117,8 @@ class Lab:
     def log(self):
         return self.log_path.read_text(errors="replace")
 
-    def _api(self, path, method="GET"):
-        request = urllib.request.Request(self.url(path), method=method,
+    def _api(self, path):
+        request = urllib.request.Request(self.url(path),
                                          headers={"Authorization": f"token {self.token}"})
         with urllib.request.urlopen(request, timeout=5) as response:
             return response.read()
@@ -134,24 +136,22 @@ class Lab:
         raise RuntimeError(f"JupyterLab not up after {SERVER_START} s:\n{self.log()}")
 
     def stop(self):
+        """End the server and its kernels (collected first: they outlive a killed parent)."""
         import psutil  # ipykernel's dependency, so always in the course environment
 
         try:
-            tree = [psutil.Process(self.process.pid)]
-            tree += tree[0].children(recursive=True)
+            server = psutil.Process(self.process.pid)
+            tree = [server, *server.children(recursive=True)]
         except psutil.NoSuchProcess:
             tree = []
-        try:
-            self._api("api/shutdown", method="POST")  # shuts its kernels down too
-            self.process.wait(timeout=10)
-        except (OSError, subprocess.TimeoutExpired):
-            pass
         for process in tree:
-            try:
+            with contextlib.suppress(psutil.NoSuchProcess):
+                process.terminate()
+        _, alive = psutil.wait_procs(tree, timeout=5)
+        for process in alive:
+            with contextlib.suppress(psutil.NoSuchProcess):
                 process.kill()
-            except psutil.NoSuchProcess:
-                pass
-        psutil.wait_procs(tree, timeout=5)
+        psutil.wait_procs(alive, timeout=5)
         self.process.wait()
 
 
@@ -191,8 +191,9 @@ def browser():
 
 
 @pytest.fixture(scope="module")
-def shots(tmp_path_factory):
-    return tmp_path_factory.mktemp("browser-screenshots")
+def shots():
+    """A folder of its own, outside pytest's temporary folders (which later runs delete)."""
+    return pathlib.Path(tempfile.mkdtemp(prefix="rotlib-browser-screenshots-"))
 
 
 @pytest.fixture(scope="module")
@@ -370,6 +371,8 @@ def test_lab_opens_lesson_1_with_the_file_browser_at_the_course_folder(page, cou
     except PlaywrightTimeout():
         pass
     shot("lab-start")
+    trust = page.get_attribute(".jp-StatusItem-trust", "title")
+    assert trust.startswith("Notebook not trusted"), f"not a newcomer's JupyterLab: {trust}"
     listing = page.locator(".jp-DirListing-itemText").all_inner_texts()
     assert {"notebooks", "exercises", "README.md"} <= set(listing), (
         f"the file browser shows {listing}, not the course folder")
@@ -465,20 +468,21 @@ def test_a_graded_class_report_opens_with_its_plots(page, course, tmp_path):
 
 
 def write_broken_notebooks(folder):
-    """Notebooks that each break one promise, to show that the checks see it."""
+    """Notebooks that each break one promise, to show that the checks see it, and lesson 1
+    with its animation stored as an animated GIF, on which they pass."""
     folder.mkdir()
     lesson = json.loads((ROOT / LESSONS[0]).read_text())
     animation = lesson["cells"][animation_cell(ROOT, LESSONS[0])]
+    lesson["metadata"]["kernelspec"]["display_name"] = "Python 3 (ipykernel)"
+    animation["outputs"] = [{"output_type": "display_data", "metadata": {}, "data": {
+        "text/plain": ["<Animation>"], "image/gif": tiny_gif()}}]
+    (folder / "animated_gif.ipynb").write_text(json.dumps(lesson))
     # an output that only a script fills in (what matplotlib's to_jshtml does)
     animation["outputs"] = [{"output_type": "display_data", "metadata": {}, "data": {
         "text/plain": ["<Animation>"],
         "text/html": ['<img id="frame"><script>document.getElementById("frame").src = '
                       f'"data:image/gif;base64,{tiny_gif()}";</script>']}}]
-    (folder / "needs_javascript.ipynb").write_text(json.dumps(lesson))
-    # the same lesson with a picture that needs nothing: the animation check passes on it
-    animation["outputs"] = [{"output_type": "display_data", "metadata": {}, "data": {
-        "text/plain": ["<Animation>"], "image/gif": tiny_gif()}}]
-    (folder / "animated_gif.ipynb").write_text(json.dumps(lesson))
+    write_notebook(folder / "needs_javascript.ipynb", [animation])
     # a widget (only its text fallback shows without its JavaScript and state), maths MathJax
     # cannot typeset, and a kernelspec that JupyterLab rewrites to ipykernel's own
     widget = {"cell_type": "code", "execution_count": 1, "id": "widget", "metadata": {},
@@ -489,10 +493,17 @@ def write_broken_notebooks(folder):
                                "model_id": "0123", "version_major": 2, "version_minor": 0}}}]}
     raw_maths = {"cell_type": "markdown", "id": "maths", "metadata": {},
                  "source": ["An unclosed $$R_{z,\\theta}"]}
-    kernelspec = {"display_name": "Python 3", "language": "python", "name": "python3"}
-    (folder / "kernelspec_maths_widget.ipynb").write_text(json.dumps({
-        "cells": [raw_maths, widget], "metadata": {"kernelspec": kernelspec},
-        "nbformat": 4, "nbformat_minor": 5}))
+    write_notebook(folder / "kernelspec_maths_widget.ipynb", [raw_maths, widget],
+                   kernelspec={"display_name": "Python 3", "language": "python",
+                               "name": "python3"})
+
+
+def write_notebook(path, cells, kernelspec=None):
+    """A notebook of ``cells`` with lesson 1's metadata, or another ``kernelspec``."""
+    metadata = json.loads((ROOT / LESSONS[0]).read_text())["metadata"]
+    metadata["kernelspec"] = kernelspec or metadata["kernelspec"]
+    path.write_text(json.dumps({"cells": cells, "metadata": metadata, "nbformat": 4,
+                                "nbformat_minor": 5}))
 
 
 def tiny_gif():
@@ -513,10 +524,14 @@ def test_the_checks_see_an_output_that_needs_javascript(page, course):
     assert any("needs a script" in p for p in problems), problems
     assert animation_problems(page, course, path)
     close_notebook(page)
+
+
+def test_the_checks_pass_lesson_1_once_its_animation_is_an_image(page, course):
     path = "broken/animated_gif.ipynb"
     open_notebook(page, course, path)
     assert animation_problems(page, course, path) == []
-    close_notebook(page)
+    assert problems_on_page(page, course, path) == []
+    assert not is_modified(page) | close_notebook(page)  # its kernelspec is ipykernel's
 
 
 def test_the_checks_see_a_rewritten_kernelspec_raw_maths_and_a_bare_widget(page, course):
