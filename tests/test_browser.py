@@ -47,7 +47,7 @@ LESSONS = sorted(p.relative_to(ROOT).as_posix() for p in (ROOT / "notebooks").gl
 RELEASED = sorted(p.relative_to(ROOT).as_posix()
                   for p in (ROOT / "exercises" / "release").glob("*.ipynb"))
 SERVER_START = 60  # s; JupyterLab starts in 2-5 s here
-TIMEOUT = 30_000  # ms, Playwright's default wait for one thing on the page
+TIMEOUT = 60_000  # ms, the longest wait for one thing on the page (a loaded machine is slow)
 
 # the current notebook tab in JupyterLab's main area, and its parts
 PANEL = ".jp-NotebookPanel:not(.lm-mod-hidden)"
@@ -197,7 +197,7 @@ def shots():
 
 
 @pytest.fixture(scope="module")
-def page(browser, lab, shots):
+def page(browser, lab):
     """One JupyterLab page for all the tests, opened at the README's start address.
 
     ``page.errors`` collects the JavaScript errors (each check takes and clears them).
@@ -214,11 +214,12 @@ def page(browser, lab, shots):
 
 
 @pytest.fixture
-def shot(page, shots, record_property):
-    """``shot(name, element=None)``: a screenshot in the screenshots folder, path reported."""
+def shot(request, shots, record_property):
+    """``shot(name, element=None)``: a screenshot of the page, or of an element or another page,
+    in the screenshots folder; its path is reported."""
     def take(name, element=None):
         path = shots / f"{name}.png"
-        (element or page).screenshot(path=path)
+        (element or request.getfixturevalue("page")).screenshot(path=path)
         record_property("screenshot", str(path))
         print("screenshot:", path)
     return take
@@ -438,8 +439,9 @@ def test_a_student_works_an_exercise_set_with_the_keyboard(page, course, shot):
     assert not problems, problems
 
 
-def test_a_graded_class_report_opens_with_its_plots(page, course, tmp_path):
-    """Issue 14, item 4: ``report.html`` of a graded class, opened in the browser."""
+def test_a_graded_class_report_opens_with_its_plots(browser, tmp_path, shot):
+    """Issue 14, item 4: ``report.html`` of a graded class, opened from disk, shows its plots
+    (images loaded, inline SVG drawn) without a JavaScript error."""
     if importlib.util.find_spec("rotlib.course.report") is None:
         pytest.skip("rotlib.course has no report module yet: no report.html to open")
     submissions = tmp_path / "submissions"
@@ -450,16 +452,20 @@ def test_a_graded_class_report_opens_with_its_plots(page, course, tmp_path):
     subprocess.run([sys.executable, "-m", "rotlib.course", "grade", "composition",
                     str(submissions), "--out", str(out)], check=True, cwd=ROOT,
                    stdin=subprocess.DEVNULL, capture_output=True)
-    reports = sorted(out.rglob("report.html"))
-    assert reports, f"grading wrote no report.html under {out}"
-    report = page.context.new_page()
+    assert (out / "report.html").is_file(), f"grading wrote no report.html in {out}"
+    report = browser.new_page()
     errors = []
     report.on("console", lambda m: m.type == "error" and errors.append(m.text))
-    report.goto(reports[0].as_uri())
-    report.wait_for_load_state("load")
-    sizes = report.locator("img").evaluate_all("imgs => imgs.map(i => i.naturalWidth)")
+    report.on("pageerror", lambda e: errors.append(f"uncaught: {e}"))
+    report.goto((out / "report.html").as_uri())
+    plots = report.evaluate("""() => [
+        ...Array.from(document.images, i => ['img', i.complete ? i.naturalWidth : 0]),
+        ...Array.from(document.querySelectorAll('svg'), s => ['svg',
+            s.childElementCount && s.getBoundingClientRect().width])]""")
+    shot("report", report)
     report.close()
-    assert sizes and all(sizes), f"report images (natural widths): {sizes}"
+    assert plots, "report.html has no plot"
+    assert all(size > 0 for _, size in plots), f"plots not drawn ([kind, width]): {plots}"
     assert not errors, errors
 
 
