@@ -4,12 +4,12 @@ JupyterLab is started with ``run.py``'s own lab command line (fresh Jupyter conf
 runtime folders, so every notebook is untrusted, as in a fresh clone; a free port; a token) on a
 copy of the course, and driven by Playwright on Debian's ``/usr/bin/chromium``. The checks are
 plain functions that take the page and a notebook path and return the problems they see, so the
-same functions are run on deliberately broken notebooks (``test_the_checks_catch_...``) to show
-that they can fail.
+same functions are run on deliberately broken notebooks (``test_the_checks_see_...``) to show
+that they can fail, and on lesson 1 patched with an image animation, to show that it can pass.
 
 Screenshots of every page go to a temporary folder (``rotlib-browser-screenshots-*``); their
-paths are listed at the end of the pytest run ("browser screenshots"). Without Chromium these tests are skipped, except in CI
-(``CI`` set), where that is a failure.
+paths are listed at the end of the pytest run ("browser screenshots"). Without Chromium these
+tests are skipped, except in CI (``CI`` set), where that is a failure.
 """
 import base64
 import contextlib
@@ -86,9 +86,8 @@ def tree_digest(folder):
 class Lab:
     """JupyterLab started by ``run.py``'s lab command line, as a fresh user, on ``root_dir``.
 
-    Stopped with everything it started (its kernels run in sessions of their own, so a process
-    group kill would miss them): the server is asked to shut down, then its whole process tree
-    is killed.
+    Stopped with everything it started: its kernels run in sessions of their own, so a process
+    group kill would miss them; its whole process tree is ended instead.
     """
 
     def __init__(self, root_dir, home):
