@@ -90,10 +90,16 @@ def lab_arguments():
 
 
 def command(name, extra=(), python=None):
-    """The command line that ``run.py NAME`` runs once the environment is current."""
+    """The command line that ``run.py NAME`` runs once the environment is current.
+
+    An option of ``lab_arguments`` that ``extra`` sets too is left out: the user's wins (Jupyter
+    refuses an option given twice).
+    """
     python = str(python or venv_python())
     if name == "lab":
-        return [python, "-m", "jupyterlab", *lab_arguments(), *extra]
+        given = {option.split("=", 1)[0] for option in extra}
+        ours = [option for option in lab_arguments() if option.split("=", 1)[0] not in given]
+        return [python, "-m", "jupyterlab", *ours, *extra]
     if name == "test":
         return [python, "-m", "pytest", *extra]
     raise SystemExit(f"run.py: unknown command {name!r}; use 'lab' or 'test'")

@@ -7,6 +7,11 @@ plain functions that take the page and a notebook path and return the problems t
 same functions are run on deliberately broken notebooks (``test_the_checks_see_...``) to show
 that they can fail, and on lesson 1 patched with an image animation, to show that it can pass.
 
+Playwright rather than Chromium's DevTools protocol by hand: its locators wait for what a
+learner would wait for, it types and presses keys as a keyboard does, and it collects console
+messages and uncaught errors; by hand, each of these would be a websocket message loop of our
+own. It drives the system's Chromium (``executable_path``): it cannot download its own here.
+
 Screenshots of every page go to a temporary folder (``rotlib-browser-screenshots-*``); their
 paths are listed at the end of the pytest run ("browser screenshots"). Without Chromium these
 tests are skipped, except in CI (``CI`` set), where that is a failure.
@@ -552,3 +557,11 @@ def test_the_checks_see_a_rewritten_kernelspec_raw_maths_and_a_bare_widget(page,
 def test_no_course_file_changed_on_disk(lab, course, course_digest):
     """Opening, running and closing without saving changed no file (after the tests above)."""
     assert tree_digest(course) == course_digest
+
+
+def test_kernels_ran_without_the_plain_tcp_warning(lab):
+    """run.py's lab command provisions CurveZMQ keys, so no kernel warns that it talks over
+    plain TCP (ipykernel prints that at every kernel start otherwise)."""
+    log = lab.log()
+    assert "Kernel started" in log
+    assert "without encryption" not in log, "a kernel warned that it runs over plain TCP"

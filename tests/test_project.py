@@ -43,6 +43,13 @@ def test_lab_command_opens_lesson_1_with_the_browser_at_the_course_folder():
     assert "--KernelManager.transport_encryption=auto" in line
 
 
+def test_lab_options_given_by_the_user_replace_the_courses():
+    mine = "--KernelManager.transport_encryption=disabled"
+    line = run.command("lab", [mine])
+    assert line.count(mine) == 1
+    assert not any(option.endswith("=auto") for option in line)
+
+
 @pytest.mark.parametrize("uid, allowed", [(0, True), (1000, False)])
 def test_lab_command_allows_root_only_as_root(monkeypatch, uid, allowed):
     monkeypatch.setattr(run.os, "geteuid", lambda: uid, raising=False)
