@@ -17,7 +17,7 @@ import sys
 
 ROOT = pathlib.Path(__file__).resolve().parent
 VENV = ROOT / ".venv"
-STAMP = VENV / "environment.sha256"
+STAMP = "environment.sha256"  # in the environment folder
 # what the installed environment is made of: the pins, and rotlib's own metadata (``-e .``)
 ENVIRONMENT_FILES = ("environment.txt", "pyproject.toml")
 FIRST_LESSON = "notebooks/01_fixed_vs_current_frame.ipynb"
@@ -45,7 +45,7 @@ def environment_hash(root=ROOT):
 
 def environment_is_current(root=ROOT, venv=VENV):
     """True when ``venv`` was installed, completely, from the current environment files."""
-    stamp = venv / STAMP.name
+    stamp = venv / STAMP
     return (venv_python(venv).is_file() and stamp.is_file()
             and stamp.read_text().strip() == environment_hash(root))
 
@@ -64,7 +64,7 @@ def ensure_environment(root=ROOT, venv=VENV):
     subprocess.run([str(venv_python(venv)), "-m", "pip", "install", "--disable-pip-version-check",
                     "-r", str(root / "environment.txt")], check=True, cwd=root,
                    stdin=subprocess.DEVNULL)
-    (venv / STAMP.name).write_text(environment_hash(root) + "\n")
+    (venv / STAMP).write_text(environment_hash(root) + "\n")
 
 
 def is_root():
@@ -77,13 +77,12 @@ def lab_arguments():
 
     - opens lesson 1, with the file browser at the course folder, not in ``notebooks/``;
     - ``--allow-root`` only as root: without it, JupyterLab refuses to start there;
-    - kernels talk to the server over Unix sockets in Jupyter's private runtime folder instead
-      of plain-text TCP on localhost (the kernel warns about the latter at every start).
+    - kernels get CurveZMQ keys from the server (ipykernel's kernelspec declares support), so
+      their sockets are encrypted; on plain TCP the kernel warns at every start.
     """
     arguments = [f"--ServerApp.jpserver_extensions={EXTENSION}=True",
-                 f"--LabApp.default_url={START_PATH}"]
-    if os.name != "nt":
-        arguments.append("--KernelManager.transport_encryption=auto")
+                 f"--LabApp.default_url={START_PATH}",
+                 "--KernelManager.transport_encryption=auto"]
     if is_root():
         arguments.append("--allow-root")
     return arguments
