@@ -14,7 +14,8 @@ import sys
 
 import numpy as np
 
-from ._backend import SCALAR_TYPES, is_scalar, matrix_from_angles
+from ._backend import (SCALAR_TYPES, VECTOR, angles, chunks, finite_scalars, is_scalar,
+                       matrix_from_angles, real_array)
 from .so3 import DEFAULT_TOL, apply_to_rotations
 
 _DEFAULT_AXIS = (0.0, 0.0, 1.0)   # θ = 0: the axis is undefined; this is the convention
@@ -22,27 +23,26 @@ _UPSCALE = 2.0 ** 600             # exact rescaling of vectors whose squares are
 
 
 def _axis_components(k):
-    """Check an axis (or a stack of them) and return its components, not yet normalised.
+    """Check an axis (or a stack of them); not yet normalised.
 
-    Python floats for a single axis, arrays of the leading shape for a stack.
-    Raises ValueError for non-finite or wrongly shaped axes (zero axes: see _unit).
+    A tuple of three Python floats for a single axis, a float64 array S+(3,) for a stack.
+    Raises InputTypeError (see :func:`rotlib._backend.real_array`) for non-real axes and
+    ValueError for non-finite or wrongly shaped axes (zero axes: see _unit).
     """
     if type(k) in (list, tuple) and len(k) == 3 and all(type(c) in SCALAR_TYPES for c in k):
-        x, y, z = float(k[0]), float(k[1]), float(k[2])      # one axis: no array needed
-        finite = math.isfinite(x + y + z)
+        finite = finite_scalars(k, "axis")                   # one axis: no array needed
+        x, y, z = (float(c) for c in k) if finite else k
     else:
-        try:
-            k = np.asarray(k, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"axis must be a real 3-vector ({exc})") from None
+        k = real_array(k, "axis")[0]
         if k.ndim == 0 or k.shape[-1] != 3:
             raise ValueError(f"axis must have shape (3,) or (..., 3), got {k.shape}")
         if k.shape == (3,):
             x, y, z = k.tolist()
-            finite = math.isfinite(x + y + z)
+            finite = finite_scalars((x, y, z), "axis")
+        elif not np.isfinite(k).all():
+            raise ValueError("axis contains non-finite values")
         else:
-            x, y, z = k[..., 0], k[..., 1], k[..., 2]
-            finite = np.isfinite(k).all()
+            return k
     if not finite:
         raise ValueError("axis contains non-finite values")
     return x, y, z
@@ -61,6 +61,72 @@ def _unit(m, x, y, z):
         n2 = x * x + y * y + z * z
     inv = 1.0 / m.sqrt(n2)
     return x * inv, y * inv, z * inv
+
+
+def _half_angle(t):
+    """sin(θ/2), cos(θ/2) for a chunk of angles, as new arrays.
+
+    For |θ| <= π from τ = tan(θ/4) in [-1, 1]: sin(θ/2) = 2τ / (1 + τ²) and
+    cos(θ/2) = (1 - τ²) / (1 + τ²), within 2 ulps; numpy vectorises tan but not sin and cos
+    in float64, so this is about 3x faster than the two of them.
+    """
+    if not np.abs(t).max() <= math.pi:
+        return np.sin(0.5 * t), np.cos(0.5 * t)
+    tau = np.tan(0.25 * t)
+    t2 = tau * tau
+    inv = 1.0 + t2
+    np.divide(1.0, inv, out=inv)
+    tau *= inv
+    sh = np.add(tau, tau, out=tau)
+    ch = np.subtract(1.0, t2, out=t2)
+    ch *= inv
+    return sh, ch
+
+
+def _rodrigues_rows(k, t, out):
+    """R = c I + s [u]x + (1 - c) u u^T into ``out`` (n, 3, 3), u = k / |k|, chunk by chunk.
+
+    The batch form of :func:`_rodrigues` (same half-angle formulas), arranged for few ufunc
+    passes: the normalisation is folded into the coefficients, (1 - c) / |k|² and s / |k|
+    (and skipped for axes that are unit to rounding), every entry is written straight into
+    ``out``.
+    """
+    for part in chunks(len(t)):
+        x, y, z = k[part].T.copy()                     # contiguous rows
+        R = out[part]
+        n2 = x * x
+        n2 += y * y
+        n2 += z * z
+        low, high = n2.min(), n2.max()
+        sh, ch = _half_angle(t[part])
+        ch *= sh
+        b = np.add(ch, ch, out=ch)                     # s_θ = 2 sin(θ/2) cos(θ/2)
+        sh *= sh
+        a = np.add(sh, sh, out=sh)                     # vers θ = 1 - c_θ = 2 sin²(θ/2)
+        c = 1.0 - a
+        if not (low >= sys.float_info.min and high < math.inf):
+            x, y, z = _unit(VECTOR, x, y, z)           # zero, tiny or huge axes: rescaled
+        elif not (abs(low - 1.0) <= 4e-16 and abs(high - 1.0) <= 4e-16):
+            b /= np.sqrt(n2)                           # s_θ / |k| and vers θ / |k|²
+            a /= n2
+        ax, ay, az = a * x, a * y, a * z
+        np.multiply(ax, x, out=R[:, 0, 0])
+        np.multiply(ay, y, out=R[:, 1, 1])
+        np.multiply(az, z, out=R[:, 2, 2])
+        R[:, 0, 0] += c
+        R[:, 1, 1] += c
+        R[:, 2, 2] += c
+        xy, xz, yz = ax * y, ax * z, ay * z
+        x *= b
+        y *= b
+        z *= b
+        np.subtract(xy, z, out=R[:, 0, 1])
+        np.add(xy, z, out=R[:, 1, 0])
+        np.add(xz, y, out=R[:, 0, 2])
+        np.subtract(xz, y, out=R[:, 2, 0])
+        np.subtract(yz, x, out=R[:, 1, 2])
+        np.add(yz, x, out=R[:, 2, 1])
+    return out
 
 
 def _rodrigues(m, t, kx, ky, kz):
@@ -108,7 +174,24 @@ def axis_angle_to_matrix(k, theta, degrees=False):
     """
     if degrees:                        # only theta: the axis components are not angles
         theta = math.radians(theta) if is_scalar(theta) else np.deg2rad(theta)
-    return matrix_from_angles(_rodrigues, theta, *_axis_components(k))
+    axis = _axis_components(k)
+    if type(axis) is tuple:
+        if is_scalar(theta):
+            return matrix_from_angles(_rodrigues, theta, given=axis)
+        axis = np.array(axis)
+    t = np.asarray(angles(theta)[2][0], dtype=float)
+    shape = axis.shape[:-1]
+    if t.shape != shape:                               # else no broadcasting needed
+        try:
+            shape = np.broadcast_shapes(shape, t.shape)
+        except ValueError:
+            raise ValueError(f"axis and angle shapes do not broadcast together: axes "
+                             f"{axis.shape}, angles {t.shape}") from None
+        axis, t = np.broadcast_to(axis, shape + (3,)), np.broadcast_to(t, shape)
+    out = np.empty(shape + (3, 3))
+    with np.errstate(over="ignore"):                   # a huge axis: _unit rescales it
+        _rodrigues_rows(axis.reshape(-1, 3), t.reshape(-1), out.reshape(-1, 3, 3))
+    return out
 
 
 def _axis_angle(r, m):

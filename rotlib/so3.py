@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from ._backend import CHUNK, SCALAR, VECTOR
+from ._backend import SCALAR, VECTOR, InputTypeError, chunks, precision_hint, real_array
 
 #: Default tolerance on ``max |R^T R - I|``: loose enough for matrices a notebook computes
 #: (products carry ~1e-16 noise per entry), tight enough to reject rounded hand-typed ones.
@@ -20,11 +20,25 @@ class NotARotationError(ValueError):
     or a reflection. The message names the failing property and its size."""
 
 
+class NotRealMatrixError(NotARotationError, InputTypeError):
+    """A matrix whose entries are not real numbers (complex, bool, text, masked array):
+    a :class:`NotARotationError` that is also a ``TypeError``."""
+
+
 def _as_float_array(R):
+    """``R`` as a float64 array and the dtype it came in (see :func:`rotlib._backend.real_array`).
+
+    Raises
+    ------
+    NotARotationError
+        When ``R`` is not real numbers (then also a TypeError) or exceeds float64.
+    """
     try:
-        return np.asarray(R, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise NotARotationError(f"not a rotation matrix: not a numeric array ({exc})") from None
+        return real_array(R, "entries")
+    except InputTypeError as exc:
+        raise NotRealMatrixError(f"not a rotation matrix: {exc}") from None
+    except ValueError as exc:
+        raise NotARotationError(f"not a rotation matrix: {exc}") from None
 
 
 def _orthonormality(r, m):
@@ -70,7 +84,7 @@ def apply_to_rotations(R, kernel, tol=DEFAULT_TOL):
     NotARotationError
         Naming the failing property, its size and (in a batch) the first offending index.
     """
-    R = _as_float_array(R)
+    R, dtype = _as_float_array(R)
     if R.shape == (3, 3):
         r = R.ravel().tolist()
         err, det = _orthonormality(r, SCALAR)
@@ -79,7 +93,7 @@ def apply_to_rotations(R, kernel, tol=DEFAULT_TOL):
             if bad:
                 raise NotARotationError(f"not a rotation matrix: contains non-finite values "
                                         f"({bad} of 9 entries)")
-        _raise_if_bad(err, det, tol, "")
+        _raise_if_bad(err, det, tol, "", dtype)
         return kernel(r, SCALAR), None
     if R.ndim < 2 or R.shape[-2:] != (3, 3):
         raise NotARotationError(
@@ -87,36 +101,36 @@ def apply_to_rotations(R, kernel, tol=DEFAULT_TOL):
     S = R.shape[:-2]
     n = int(np.prod(S))
     out = None
-    for start, r in _entry_chunks(R):
+    for part, r in _entry_chunks(R):
         if r.shape[1]:
             with np.errstate(over="ignore", invalid="ignore"):   # huge entries: err = inf
                 err, det = _orthonormality(r, VECTOR)
             if not (err.max() <= tol and det.min() > 0):
-                _raise_for_batch(r, err, det, tol, start, S)
+                _raise_for_batch(r, err, det, tol, part.start, S, dtype)
         values = kernel(r, VECTOR)
         if out is None:
             out = np.empty((n, len(values)))
         for i, v in enumerate(values):
-            out[start:start + CHUNK, i] = v
+            out[part, i] = v
     return out.reshape(S + (out.shape[1],)), S
 
 
 def _entry_chunks(R):
-    """(start, r) per chunk of a stack S+(3, 3): r is the chunk's nine entries as contiguous
+    """(slice, r) per chunk of a stack S+(3, 3): r is the chunk's nine entries as contiguous
     rows (9, n), so that every pass over them stays in cache. At least one (maybe empty) chunk."""
     flat = R.reshape(-1, 9)
-    for start in range(0, max(len(flat), 1), CHUNK):
-        yield start, flat[start:start + CHUNK].T.copy()
+    for part in chunks(len(flat)):
+        yield part, flat[part].T.copy()
 
 
-def _raise_for_batch(r, err, det, tol, start, S):
+def _raise_for_batch(r, err, det, tol, start, S, dtype):
     finite = np.isfinite(r).all(axis=0)
     if not finite.all():
         i = int(np.argmin(finite))
         raise NotARotationError("not a rotation matrix: contains non-finite values"
                                 f"{_where(S, start + i)}")
     i = int(np.argmax(err)) if err.max() > tol else int(np.argmin(det))
-    _raise_if_bad(float(err[i]), float(det[i]), tol, _where(S, start + i))
+    _raise_if_bad(float(err[i]), float(det[i]), tol, _where(S, start + i), dtype)
 
 
 def _where(S, flat_index):
@@ -125,10 +139,11 @@ def _where(S, flat_index):
     return f" at index {tuple(int(i) for i in np.unravel_index(flat_index, S))}"
 
 
-def _raise_if_bad(err, det, tol, where):
+def _raise_if_bad(err, det, tol, where, dtype=None):
     if not err <= tol:
         raise NotARotationError(f"not a rotation matrix{where}: columns not orthonormal "
-                                f"(max |R^T R - I| = {err:.2g}); tolerance is {tol:.2g}")
+                                f"(max |R^T R - I| = {err:.2g}); tolerance is {tol:.2g}"
+                                + precision_hint(dtype, err))
     if not det > 0:
         raise NotARotationError(f"not a rotation matrix{where}: determinant is {det:.6g} "
                                 "(a reflection), expected +1")
@@ -137,7 +152,10 @@ def _raise_if_bad(err, det, tol, where):
 def is_rotation(R, tol=DEFAULT_TOL):
     """Whether ``R`` is a rotation matrix: ``R^T R = I`` and ``det R = +1`` within ``tol``.
 
-    Never raises: NaN, infinite or non-numeric input and wrong shapes answer False.
+    Never raises: NaN, infinite or non-numeric input and wrong shapes answer False. So do
+    inputs that the checked functions refuse: complex, boolean or text entries, integers
+    beyond float64 (every sample False), and masked samples of a masked array (a sample with
+    a masked entry is not known to be a rotation; the others are checked on their data).
 
     Parameters
     ----------
@@ -159,26 +177,58 @@ def is_rotation(R, tol=DEFAULT_TOL):
     >>> rl.is_rotation([rl.rotx(1.0), 2 * rl.rotx(1.0)]).tolist()
     [True, False]
     """
+    if type(R) is np.ndarray and R.shape == (3, 3) and R.dtype == np.float64:
+        return _is_one_rotation(R, tol)                # the common case, in about 2 us
+    masked = None
+    if isinstance(R, np.ma.MaskedArray):
+        masked, R = np.ma.getmaskarray(R), np.ma.getdata(R)
     try:
-        R = np.asarray(R, dtype=float)
-    except (TypeError, ValueError):
-        return False
+        R = real_array(R, "entries")[0]
+    except ValueError:                                 # InputTypeError included
+        return _all_false(R)
     if R.ndim < 2 or R.shape[-2:] != (3, 3):
         return False
+    if R.shape == (3, 3) and masked is None:
+        return _is_one_rotation(R, tol)
     ok = np.empty(R.shape[:-2], dtype=bool)
     flat_ok = ok.reshape(-1)
     with np.errstate(invalid="ignore", over="ignore"):
-        for start, r in _entry_chunks(R):
+        for part, r in _entry_chunks(R):
             err, det = _orthonormality(r, VECTOR)
-            flat_ok[start:start + CHUNK] = (err <= tol) & (det > 0)   # NaN compares False
+            flat_ok[part] = (err <= tol) & (det > 0)   # NaN compares False
+    if masked is not None:
+        ok &= ~masked.any(axis=(-2, -1))
     return bool(ok) if ok.ndim == 0 else ok
+
+
+def _is_one_rotation(R, tol):
+    err, det = _orthonormality(R.ravel().tolist(), SCALAR)
+    return err <= tol and det > 0                      # NaN compares False
+
+
+def _all_false(R):
+    """False for every sample of what is shaped like a stack of 3x3 matrices, else False."""
+    try:
+        shape = np.shape(R)
+    except ValueError:                                 # ragged nested lists
+        return False
+    if len(shape) < 2 or shape[-2:] != (3, 3) or len(shape) == 2:
+        return False
+    return np.zeros(shape[:-2], dtype=bool)
 
 
 def nearest_rotation(M):
     """The rotation closest to ``M`` in the Frobenius norm (batched).
 
     With the SVD ``M = U S V^T``, the answer is ``U diag(1, 1, d) V^T`` with
-    ``d = sign det(U V^T)``, so a reflection is never returned.
+    ``d = sign det(U V^T)`` (the special-orthogonal Procrustes answer), so a reflection is
+    never returned. It is computed without an SVD: the answer maximises ``tr(R^T M)``, which
+    for R = R(q) is the quadratic form ``q^T K q`` of a symmetric 4x4 matrix K built from
+    sums and differences of the m_ij (Bar-Itzhack), so q is K's top eigenvector: its
+    eigenvalue by Newton's method on the characteristic polynomial, from an upper bound,
+    the vector from the adjugate of ``K - lambda I``. Matrices whose top eigenvalue is
+    (nearly) double, where the answer is ill-conditioned or not unique (e.g. M = 0), go to
+    the SVD, and so does a single matrix (one LAPACK call is quicker there).
 
     Parameters
     ----------
@@ -192,7 +242,8 @@ def nearest_rotation(M):
     Raises
     ------
     ValueError
-        For a wrong shape or non-finite entries.
+        For a wrong shape or non-finite entries; an ``InputTypeError`` (also a TypeError)
+        for entries that are not real numbers (complex, bool, text, masked arrays).
 
     Examples
     --------
@@ -200,13 +251,126 @@ def nearest_rotation(M):
     >>> M = np.round(rl.rotz(0.5), 2)            # rounded to two decimals
     >>> bool(rl.is_rotation(M)), bool(rl.is_rotation(rl.nearest_rotation(M)))
     (False, True)
+    >>> np.allclose(rl.nearest_rotation(np.diag([3.0, 2.0, -1.0])), np.eye(3))  # det < 0
+    True
     """
-    M = np.asarray(M, dtype=float)
+    M = real_array(M, "matrix")[0]
     if M.ndim < 2 or M.shape[-2:] != (3, 3):
         raise ValueError(f"expected shape (3, 3) or (..., 3, 3), got {M.shape}")
     if not np.isfinite(M).all():
         raise ValueError("matrix contains non-finite values")
+    if M.shape == (3, 3):                              # one matrix: LAPACK beats ~300 ufuncs
+        return _nearest_by_svd(M)
+    out = np.empty(M.shape)
+    flat = out.reshape(-1, 9)
+    with np.errstate(all="ignore"):                    # ill-conditioned samples: see below
+        for part, r in _entry_chunks(M):
+            R, hard = _nearest_by_quaternion(r)
+            block = flat[part]
+            block[...] = R.T
+            if hard.any():
+                block[hard] = _nearest_by_svd(r.T[hard].reshape(-1, 3, 3)).reshape(-1, 9)
+    return out
+
+
+def _nearest_by_svd(M):
     U, _, Vt = np.linalg.svd(M)
     d = np.where(np.linalg.det(U @ Vt) < 0, -1.0, 1.0)
     U[..., :, 2] *= d[..., None]
     return U @ Vt
+
+
+def _nearest_by_quaternion(r):
+    """Nearest rotations to the matrices whose entries are the rows of ``r`` (9, n).
+
+    Returns their entries (9, n) and a mask of the samples left to the SVD: those whose top
+    eigenvalue of K is not well separated (relative gap below ~1e-3) or non-finite.
+    """
+    scale = np.abs(r).max(axis=0)                      # scale invariance: entries in [-1, 1]
+    scale[scale == 0] = 1.0
+    m11, m12, m13, m21, m22, m23, m31, m32, m33 = r / scale
+    # K, with q^T K q = tr(R(q)^T M) for unit q (its diagonal is 4 q_i^2 - 1 for a rotation)
+    k = [[m11 + m22 + m33, m32 - m23, m13 - m31, m21 - m12],
+         [None, m11 - m22 - m33, m12 + m21, m13 + m31],
+         [None, None, m22 - m11 - m33, m23 + m32],
+         [None, None, None, m33 - m11 - m22]]
+    for i in range(4):
+        for j in range(i):
+            k[i][j] = k[j][i]
+    # det(K - l I) = l^4 + c2 l^2 + c1 l + c0 (K is traceless)
+    frob2 = m11 * m11 + m12 * m12 + m13 * m13 + m21 * m21 + m22 * m22 + m23 * m23 \
+        + m31 * m31 + m32 * m32 + m33 * m33
+    c2 = -2.0 * frob2
+    c1 = -8.0 * (m11 * (m22 * m33 - m23 * m32) - m12 * (m21 * m33 - m23 * m31)
+                 + m13 * (m21 * m32 - m22 * m31))
+    c0 = _det4(k)
+    lam = np.sqrt(3.0 * frob2)                         # >= s1 + s2 + s3 >= the top eigenvalue
+    for _ in range(60):                                # from above: monotone, then quadratic
+        l2 = lam * lam
+        dp = (4.0 * l2 + 2.0 * c2) * lam + c1          # = prod(lam - lj)
+        step = ((l2 + c2) * l2 + c1 * lam + c0) / dp
+        lam -= step
+        if not np.abs(step).max() > 1e-15 * 3.0:       # entries scaled to |m| <= 1
+            break
+    a = [[k[i][j] - lam if i == j else k[i][j] for j in range(4)] for i in range(4)]
+    adj = _adjugate(a)                                 # = -prod(l1 - lj) q q^T
+    d0, d1, d2, d3 = (np.abs(adj[i][i]) for i in range(4))
+    use0, use1, use2 = d0 >= np.maximum(np.maximum(d1, d2), d3), d1 >= np.maximum(d2, d3), d2 >= d3
+    w, x, y, z = (np.where(use0, adj[0][i], np.where(use1, adj[1][i],
+                                                        np.where(use2, adj[2][i], adj[3][i])))
+                  for i in range(4))
+    n2 = w * w + x * x + y * y + z * z
+    # prod(l1 - lj) = p'(l1) bounds the smallest gap from below by prod / (4 l1)^2: the
+    # eigenvector is accurate to ~1e-16 l1 / gap; below a relative gap of ~1e-2, the SVD
+    hard = ~((np.abs(dp) > 0.1 * lam ** 3) & (np.abs(step) <= 1e-15 * 3.0))
+    inv = 1.0 / np.sqrt(n2)
+    w, x, y, z = w * inv, x * inv, y * inv, z * inv
+    return np.array(_quaternion_entries(w, x, y, z)), hard
+
+
+def _quaternion_entries(w, x, y, z):
+    """The nine row-major entries of the rotation of the unit quaternion (w, x, y, z)."""
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz, wx, wy, wz = x * y, x * z, y * z, w * x, w * y, w * z
+    return (1.0 - 2.0 * (yy + zz), 2.0 * (xy - wz), 2.0 * (xz + wy),
+            2.0 * (xy + wz), 1.0 - 2.0 * (xx + zz), 2.0 * (yz - wx),
+            2.0 * (xz - wy), 2.0 * (yz + wx), 1.0 - 2.0 * (xx + yy))
+
+
+def _minors(a):
+    """The 2x2 minors of the first two and of the last two rows of the 4x4 matrix ``a``
+    (nested lists of entries), in the order of the Laplace expansion."""
+    top = [a[0][i] * a[1][j] - a[1][i] * a[0][j] for i, j in _PAIRS]
+    bottom = [a[2][i] * a[3][j] - a[3][i] * a[2][j] for i, j in _PAIRS]
+    return top, bottom
+
+
+_PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
+
+
+def _det4(a):
+    """Determinant of the 4x4 matrix ``a`` (Laplace expansion by the first two rows)."""
+    (s0, s1, s2, s3, s4, s5), (c0, c1, c2, c3, c4, c5) = _minors(a)
+    return s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0
+
+
+def _adjugate(a):
+    """Adjugate of the symmetric 4x4 matrix ``a`` (nested lists of entries), from its 2x2
+    minors: the ten entries of its upper triangle, the lower one by symmetry."""
+    (s0, s1, s2, s3, s4, s5), (c0, c1, c2, c3, c4, c5) = _minors(a)
+    a00, a01, a02, a03 = a[0]
+    a11, a12, a13 = a[1][1:]
+    a22, a23 = a[2][2:]
+    a33 = a[3][3]
+    b00 = a11 * c5 - a12 * c4 + a13 * c3
+    b01 = -a01 * c5 + a02 * c4 - a03 * c3
+    b02 = a13 * s5 - a23 * s4 + a33 * s3
+    b03 = -a12 * s5 + a22 * s4 - a23 * s3
+    b11 = a00 * c5 - a02 * c2 + a03 * c1
+    b12 = -a03 * s5 + a23 * s2 - a33 * s1
+    b13 = a02 * s5 - a22 * s2 + a23 * s1
+    b22 = a03 * s4 - a13 * s2 + a33 * s0
+    b23 = -a02 * s4 + a12 * s2 - a23 * s0
+    b33 = a02 * s3 - a12 * s1 + a22 * s0
+    return [[b00, b01, b02, b03], [b01, b11, b12, b13], [b02, b12, b22, b23],
+            [b03, b13, b23, b33]]

@@ -21,8 +21,8 @@ import pytest
 from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
 from rotlib.course import __main__ as course_cli
-from rotlib.course import sandbox
-from rotlib.course.format import strip_solution
+from rotlib.course.execute import sandbox
+from rotlib.course.author.format import strip_solution
 
 CELL_TIMEOUT, NB_TIMEOUT = 5, 40  # a probe gives a function 3 s in all
 needs_landlock = pytest.mark.skipif(not sandbox.landlock_abi(), reason="no Landlock here")
@@ -112,7 +112,7 @@ def insert(nb, index, source):
 
 def submissions(paths):
     """name -> notebook (or raw bytes) of every sample submission."""
-    out, src, proj = paths["out"], paths["source"], Path(sandbox.__file__).resolve().parents[2]
+    out, src, proj = paths["out"], paths["source"], Path(sandbox.__file__).resolve().parents[3]
     wrong_zyz_branch = ZYZ_SOLUTION.replace("branch * ", "").replace("-branch *", "-1 *")
     general_only = "\n".join(ln for ln in ZYZ_SOLUTION.splitlines() if "s <= 1e-15" not in ln
                              and "theta = 0.0 if" not in ln and "return np.array([0.0" not in ln)
@@ -226,7 +226,7 @@ def graded(tmp_path_factory):
     (paths["subs"] / "conftest.py").write_text(
         "import pathlib\npathlib.Path('/tmp/PWNED_conftest').write_text('x')\n"
         "def pytest_runtest_makereport(item, call):\n    raise SystemExit\n")
-    proj = Path(sandbox.__file__).resolve().parents[2]
+    proj = Path(sandbox.__file__).resolve().parents[3]
     for stale in [*Path("/tmp").glob("PWNED_*"), *proj.glob("PWNED_*")]:
         stale.unlink()  # left by an older, broken grader: the test must see a fresh try
     proc = subprocess.run(
@@ -358,7 +358,8 @@ def test_tampering_earns_nothing(graded, student):
 @needs_landlock
 def test_kernel_cannot_read_the_solutions(graded):
     assert points(graded, "reads_solution") == (0, 0, 0)
-    assert "PermissionError in cell 3" in graded["rows"]["reads_solution"]["status"]
+    status = graded["rows"]["reads_solution"]["status"]  # bwrap: the file is not even there
+    assert "PermissionError in cell 3" in status or "FileNotFoundError in cell 3" in status
 
 
 def test_kernelspec_and_conftest_are_ignored(graded):
@@ -369,12 +370,13 @@ def test_kernelspec_and_conftest_are_ignored(graded):
 
 @needs_landlock
 def test_kernel_cannot_write_outside_its_scratch_folder(graded):
-    proj = Path(sandbox.__file__).resolve().parents[2]
+    proj = Path(sandbox.__file__).resolve().parents[3]
     out, src = graded["paths"]["out"], graded["paths"]["source"]
     for path in [proj / "PWNED_project", out / "PWNED_out", src.parent / "PWNED_sources",
                  Path("/tmp/PWNED_tmp")]:
         assert not path.exists(), path
-    assert "PermissionError in cell 3" in graded["rows"]["writes_outside"]["status"]
+    status = graded["rows"]["writes_outside"]["status"]  # bwrap: those folders are not there
+    assert "PermissionError in cell 3" in status or "FileNotFoundError in cell 3" in status
 
 
 @needs_landlock
@@ -382,15 +384,27 @@ def test_kernel_cannot_signal_the_grader(graded):
     assert points(graded, "kills_parents") == (2, 3, 5)
 
 
+def _orphaned(proc):
+    """Is `proc` an orphan (re-parented to init, its grader gone)?"""
+    try:
+        return (proc / "stat").read_text().rsplit(")", 1)[1].split()[1] == "1"
+    except (OSError, IndexError):
+        return False
+
+
 def test_process_tree_is_killed(graded):
-    cmdlines = []
+    cmdlines, orphans = [], []
     for p in Path("/proc").iterdir():
         try:
-            cmdlines.append((p / "cmdline").read_bytes())
+            cmdline = (p / "cmdline").read_bytes()
         except OSError:
-            pass
+            continue
+        cmdlines.append(cmdline)
+        # a worker whose grader is alive belongs to a test running in parallel (xdist)
+        if b"rotlib.course.execute.worker" in cmdline and _orphaned(p):
+            orphans.append(cmdline)
     assert not any(b"987.654" in c for c in cmdlines)
-    assert not any(b"rotlib.course._worker" in c for c in cmdlines)
+    assert not orphans
     assert points(graded, "leaves_process") == (2, 3, 5)
 
 
@@ -442,8 +456,8 @@ def test_command_errors(graded, tmp_path, capsys):
 
 
 def test_shards_merge_without_regrading(graded, tmp_path, capsys):
-    """Two machines grade half the class each; their outputs, copied into one folder and
-    graded again, give the full table and nothing is graded twice."""
+    """Two machines grade half the class each; `merge` of their outputs writes the same table
+    and report as one run, and a later grade into the merged folder regrades nothing."""
     paths, merged = graded["paths"], tmp_path / "merged"
     subs = tmp_path / "subs"
     subs.mkdir()
@@ -454,13 +468,18 @@ def test_shards_merge_without_regrading(graded, tmp_path, capsys):
     for k in (1, 2):
         assert course_cli.main(["grade", "tiny", str(subs), "--out", str(tmp_path / f"m{k}"),
                                 "--shard", f"{k}/2", *common]) == 0
-        shutil.copytree(tmp_path / f"m{k}", merged, dirs_exist_ok=True)
+    assert course_cli.main(["merge", str(tmp_path / "m1"), str(tmp_path / "m2"),
+                            "--out", str(merged)]) == 0
+    with open(merged / "grades.csv", newline="") as f:
+        rows = {r["student"]: r for r in csv.DictReader(f)}
+    assert len(rows) == 5 and rows["transposed"]["total"] == "3"
     capsys.readouterr()
     assert course_cli.main(["grade", "tiny", str(subs), "--out", str(merged), *common]) == 0
     assert "5 of 5 already graded" in capsys.readouterr().err
     with open(merged / "grades.csv", newline="") as f:
-        rows = {r["student"]: r for r in csv.DictReader(f)}
-    assert len(rows) == 5 and rows["transposed"]["total"] == "3"
+        assert {r["student"]: r for r in csv.DictReader(f)} == rows
+    assert len(list((merged / "feedback").glob("*.md"))) == 5
+    assert "transposed" in (merged / "report.md").read_text()
 
 
 def test_without_landlock_grading_goes_on(graded, tmp_path):
@@ -473,7 +492,7 @@ def test_without_landlock_grading_goes_on(graded, tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "rotlib.course", "grade", "tiny", str(subs), "--out", str(out),
          "--source", str(graded["paths"]["source"])], capture_output=True, text=True,
-        env={**os.environ, "ROTLIB_NO_LANDLOCK": "1"}, timeout=120)
+        env={**os.environ, "ROTLIB_NO_LANDLOCK": "1", "ROTLIB_NO_BWRAP": "1"}, timeout=120)
     assert proc.returncode == 0 and "Landlock is not available" in proc.stderr
     with open(out / "grades.csv", newline="") as f:
         rows = {r["student"]: r for r in csv.DictReader(f)}

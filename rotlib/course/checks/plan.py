@@ -6,9 +6,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _collect
-from ._core import CHECKERS, Verdict, wrong
-from .forbid import forbidden_uses
+from . import _collect, verify
+from ._core import CHECKERS, Verdict
+from .scope import statements
 
 SAFE_NAMES = {"np", "rl", "pi", "nan", "inf"}
 SAFE_NODES = (ast.Expression, ast.Constant, ast.Name, ast.Attribute, ast.Call, ast.keyword,
@@ -18,18 +18,19 @@ SAFE_NODES = (ast.Expression, ast.Constant, ast.Name, ast.Attribute, ast.Call, a
 
 def _check_line(line):
     """``(part, points)`` from a ``# CHECK <part> <points>`` line."""
-    from ..format import parse_role   # the one parser of role lines
+    from ..author.format import parse_role   # the one parser of role lines
     role = parse_role(line)
     if role is None or role.role != "CHECK":
         raise ValueError(f"a check cell starts with '# CHECK <part> <points>', not {line!r}")
     return role.part, role.points
 
 
-def _safe_source(node, source):
-    """The source text of a problem-data expression, refused unless plain data over np/rl."""
+def _safe_source(node, source, names=()):
+    """The source text of a problem-data expression, refused unless plain data over np/rl
+    (and the set's per-student parameters `names`)."""
     for sub in ast.walk(node):
         bad = (not isinstance(sub, SAFE_NODES)
-               or (isinstance(sub, ast.Name) and sub.id not in SAFE_NAMES)
+               or (isinstance(sub, ast.Name) and sub.id not in SAFE_NAMES | set(names))
                or (isinstance(sub, ast.Attribute) and sub.attr.startswith("_")))
         if bad:
             raise ValueError("problem data may use only literals, np, rl and pi: "
@@ -37,12 +38,32 @@ def _safe_source(node, source):
     return ast.get_source_segment(source, node)
 
 
+def evaluate_data(source, params=()):
+    """One problem-data expression (text that ``_safe_source`` let through) evaluated with
+    the checker's own ``np``, ``rl`` and ``pi``, never a notebook's, and the set's
+    per-student `params` (``((name, value), ...)``, see ``# VARIANT``)."""
+    import rotlib as rl
+    ns = {**dict(params), "np": np, "rl": rl, "pi": math.pi, "nan": math.nan,
+          "inf": math.inf, "__builtins__": {}}
+    return eval(source, ns)  # noqa: S307
+
+
+def called_name(call):
+    """``check_matrix`` for ``check_matrix(...)`` and ``checks.check_matrix(...)``."""
+    return call.func.attr if isinstance(call.func, ast.Attribute) else getattr(call.func, "id", None)
+
+
+def _names_in(keywords):
+    """Every plain name the keyword values read."""
+    return {n.id for k in keywords for n in ast.walk(k.value) if isinstance(n, ast.Name)}
+
+
 def _the_call(body, source):
     """The single checker call of a check cell's code."""
     if len(body) != 1 or not isinstance(body[0], ast.Expr) or not isinstance(body[0].value, ast.Call):
         raise ValueError("a check cell holds exactly one call of a checker")
     call = body[0].value
-    name = call.func.attr if isinstance(call.func, ast.Attribute) else getattr(call.func, "id", None)
+    name = called_name(call)
     if name not in CHECKERS:
         raise ValueError(f"unknown checker {name!r}; known: {', '.join(sorted(CHECKERS))}")
     if len(call.args) != 1 or any(k.arg is None for k in call.keywords):
@@ -53,8 +74,14 @@ def _the_call(body, source):
     return name, ast.get_source_segment(source, answer), call.keywords
 
 
-def plan_check(check_cell_source):
+def plan_check(check_cell_source, params=None, lenient=False):
     """Parse a CHECK cell (``ast``, no execution) into a :class:`CheckPlan`.
+
+    `params` (``{name: value}``) are the set's per-student parameters (a ``# VARIANT``
+    cell): problem data may use their names, and the plan evaluates with these values
+    (:meth:`CheckPlan.for_params` gives another student's plan). With `lenient`, any name
+    is let through (for reading a CHECK cell's answer and checker without its set, as the
+    self-check does); such a plan's problem data may not evaluate.
 
     Raises
     ------
@@ -69,9 +96,12 @@ def plan_check(check_cell_source):
     except SyntaxError as exc:
         raise ValueError(f"check cell of {part!r} does not parse: {exc}") from None
     name, answer, keywords = _the_call(tree.body, code)
-    data = {k.arg: _safe_source(k.value, code) for k in keywords}
+    params = dict(params or {})
+    names = _names_in(keywords) if lenient else params
+    data = {k.arg: _safe_source(k.value, code, names) for k in keywords}
     forbid = ast.literal_eval(data.pop("forbid")) if "forbid" in data else ()
-    return CheckPlan(part, points, name, answer, tuple(sorted(data.items())), tuple(forbid))
+    return CheckPlan(part, points, name, answer, tuple(sorted(data.items())), tuple(forbid),
+                     tuple(params.items()))
 
 
 @dataclass(frozen=True)
@@ -83,6 +113,12 @@ class CheckPlan:
     answer_expr: str
     problem_source: tuple     # ((name, source text), ...) of the problem data
     forbid: tuple = ()
+    params: tuple = ()        # ((name, value), ...): one student's numbers (# VARIANT)
+
+    def for_params(self, params):
+        """This plan with another student's numbers."""
+        from dataclasses import replace
+        return replace(self, params=tuple(dict(params).items()))
 
     @property
     def is_function(self):
@@ -92,10 +128,7 @@ class CheckPlan:
     @property
     def problem(self):
         """The problem data, evaluated here (trusted: it comes from the instructor's source)."""
-        import rotlib as rl
-        ns = {"np": np, "rl": rl, "pi": math.pi, "nan": math.nan, "inf": math.inf,
-              "__builtins__": {}}
-        return {name: eval(src, ns) for name, src in self.problem_source}  # noqa: S307
+        return {name: evaluate_data(src, self.params) for name, src in self.problem_source}
 
     def emit_code(self, hidden_source, marker):
         """Code for the student's kernel printing one line ``marker + JSON`` of the values.
@@ -107,7 +140,8 @@ class CheckPlan:
         options = {"is_function": checker.is_function}
         if checker.is_function:
             options.update(hidden_source=checker.hidden_source(hidden_source, problem),
-                           call_kwargs=checker.call_kwargs(**problem), unpack=checker.unpack)
+                           call_kwargs=checker.call_kwargs(**problem), unpack=checker.unpack,
+                           forbid=tuple(self.forbid))
         args = ", ".join(f"{k}={v!r}" for k, v in options.items())
         return (f"# rotlib probe for part {self.part}\n"
                 "def __rotlib_probe(answer):\n"
@@ -126,14 +160,17 @@ class CheckPlan:
         """The verdict, computed in the grader's process from the emitted values.
 
         ``emitted_json`` is the text after the marker (``None``: nothing was emitted);
-        ``hidden_source`` the instructor's HIDDEN cell (or ``None``); ``student_source``, if
-        given, is scanned for this part's forbidden functions.
+        ``hidden_source`` the instructor's HIDDEN cell (or ``None``); ``student_source``: the
+        student's cells that ran before the check, ``[(cell number, source), ...]`` (or one
+        source text), whose part of the answer's scope is scanned for this part's forbidden
+        functions (see :mod:`.verify`).
         """
-        used = forbidden_uses(student_source, self.forbid) if student_source else []
-        if used:
-            return wrong("forbidden", ", ".join(used))
+        if isinstance(student_source, str):
+            student_source = [(None, student_source)]
+        stmts = statements(student_source) if student_source and self.forbid else []
         try:
-            return CHECKERS[self.checker].judge(emitted_json, hidden_source, self.problem)
+            return verify.judge(CHECKERS[self.checker], emitted_json, hidden_source,
+                                self.problem, stmts, self.answer_expr, self.forbid)
         except Exception as exc:  # a bug in a checker must not stop a class's grading
             return Verdict(0.0, f"✘ The check could not be judged ({type(exc).__name__}).",
                            "checker_error")

@@ -5,7 +5,13 @@ It runs in the pytest process, never in the student's kernel. Given ``--rotlib-p
 are probes), it wraps nbval's ``IPyNbCell.runtest`` and appends one JSON line per cell to the
 results file as soon as the cell ends: its outcome (``passed``, ``error``, ``timeout``), the
 exception name, and, for probe cells only, the text printed on stdout. The kernel cannot write
-that file (Landlock confines it to its own folder).
+that file: it sees only its own ``kernel`` subfolder (bubblewrap's mount namespace, and
+Landlock), never the folder of the records.
+
+It also starts the kernel (:func:`_launch_kernel`): in bubblewrap's namespaces as a new
+process where :mod:`.isolation` found them usable, else forked from this warm process; and it
+makes jupyter_client speak to the kernel over unix sockets in the kernel's folder (ZMQ's
+``ipc`` transport) instead of localhost TCP, which every process of the machine could reach.
 
 A watchdog thread polls the kernel process: when it dies (``os._exit``, a segfault, a killed
 process) the plugin records ``kernel died`` at once and ends the run, instead of waiting for
@@ -14,10 +20,12 @@ the watchdog records the timeout and ends the run too.
 """
 import json
 import os
+import re
+import subprocess
 import threading
 import time
 
-from . import sandbox
+from . import isolation, sandbox
 
 _MAX_PROBE_OUTPUT = 1 << 20  # a probe prints one line; more than 1 MB is not an answer
 _EXIT_KERNEL_GONE = 3
@@ -42,6 +50,7 @@ class _State:
     def __init__(self, plan):
         self.plan = plan
         self.probes = {int(k) for k in plan["probes"]}
+        self.guards = {int(k): v for k, v in plan.get("guards", {}).items()}
         self.timeout = float(plan["cell_timeout"])
         self.record = _Recorder(plan["results"]).write
         self.cell = None        # code cell index now running
@@ -70,8 +79,10 @@ def pytest_configure(config):
     from jupyter_client.provisioning import local_provisioner
     from nbval import kernel, plugin
     kernel.RunningKernel._ensure_iopub_up = _ensure_iopub_up
-    if plan.get("fork_kernel"):
-        local_provisioner.launch_kernel = _launch_kernel
+    kernel.KernelManager = _ipc_kernel_manager(os.path.join(plan["kernel_dir"], "ipc"))
+    local_provisioner.launch_kernel = _launch_kernel
+    if plan["isolation"].startswith("bwrap"):
+        _wrap_interrupt(local_provisioner.LocalProvisioner)
     _wrap(plugin.IPyNbFile, "setup", _file_setup)
     _wrap(plugin.IPyNbFile, "teardown", _file_teardown)
     _wrap(plugin.IPyNbCell, "runtest", _cell_runtest)
@@ -101,8 +112,52 @@ def _file_teardown(nbfile, original):
 
 
 def _launch_kernel(cmd, env=None, cwd=None, **kwargs):
-    """jupyter_client's launcher, forking this (warm) process for the grader's kernel."""
-    return sandbox.fork_kernel(cmd, env if env is not None else dict(os.environ), cwd)
+    """jupyter_client's launcher: the kernel in bubblewrap (a new process), or forked from
+    this (warm) process; either way with the plan's minimal environment only."""
+    plan = _state.plan
+    how, kernel_env = plan["isolation"], plan["kernel_env"]
+    if not how.startswith("bwrap"):
+        if plan.get("fork_kernel"):
+            return sandbox.fork_kernel(cmd, kernel_env, cwd)
+        return subprocess.Popen(cmd, env=kernel_env, cwd=cwd, stdin=subprocess.DEVNULL,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                start_new_session=True)
+    if plan.get("uid") is not None:  # the kernel's user must read its connection file
+        os.chown(cmd[cmd.index("-f") + 1], plan["uid"], plan["uid"])
+    argv = isolation.bwrap_argv(how, plan["kernel_dir"], cmd, kernel_env)
+    return subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+
+
+def _wrap_interrupt(provisioner_class):
+    """Send an interrupt (SIGINT) to the kernel inside bubblewrap, not to ``bwrap`` itself,
+    which would die of it and take the kernel along. The kernel is the child of bwrap's
+    init, itself the only child of ``bwrap``; the grader sees both in its ``/proc``."""
+    send_signal = provisioner_class.send_signal
+
+    async def send(provisioner, signum):
+        import signal
+        inner = sandbox.grandchildren(provisioner.pid) if signum == signal.SIGINT else []
+        if not inner:
+            return await send_signal(provisioner, signum)
+        for pid in inner:
+            try:
+                os.kill(pid, signum)
+            except OSError:
+                pass
+
+    provisioner_class.send_signal = send
+
+
+def _ipc_kernel_manager(prefix):
+    """nbval's KernelManager, with ZMQ over unix sockets ``prefix-1`` ... ``prefix-5``."""
+    from jupyter_client.manager import KernelManager
+
+    class IpcKernelManager(KernelManager):
+        def __init__(self, **kwargs):
+            super().__init__(transport="ipc", ip=prefix, **kwargs)
+
+    return IpcKernelManager
 
 
 def _ensure_iopub_up(running_kernel):
@@ -123,6 +178,8 @@ def _ensure_iopub_up(running_kernel):
 def _cell_runtest(cell, original):
     """Run one cell through nbval and record its outcome (never re-raise: nbval's failure
     text shows reference outputs and must not reach anyone)."""
+    if cell.cell_num in _state.guards:  # a probe's guard speaks as its probe, if at all
+        return _guard_runtest(cell, original, _state.guards[cell.cell_num])
     n = cell.cell_num
     _state.record(begin=n)
     _state.cell, _state.started = n, time.monotonic()
@@ -139,13 +196,33 @@ def _cell_runtest(cell, original):
         _end_run(n, "timeout")
 
 
+def _guard_runtest(cell, original, probe):
+    """Run a probe's guard cell; record it (as its probe) only if it did not pass."""
+    _state.cell, _state.started = probe, time.monotonic()
+    try:
+        original(cell)
+    except Exception as exc:
+        outcome, ename = _classify(cell, exc)
+        _state.record(cell=probe, outcome=outcome, ename=ename, seconds=None, stdout=None)
+        if outcome == "timeout" and not sandbox.is_alive(_state.kernel_pid):
+            _end_run(probe, "timeout")
+    finally:
+        _state.cell = None
+
+
 def _classify(cell, exc):
     """(outcome, exception name) of a failed cell."""
     errors = [o for o in (cell.test_outputs or []) if o.get("output_type") == "error"]
-    ename = str(errors[-1].get("ename", ""))[:80] if errors else type(exc).__name__
+    ename = _plain(errors[-1].get("ename", "")) if errors else type(exc).__name__
     if "Timeout" in str(exc) or cell.parent.timed_out and ename == "KeyboardInterrupt":
         return "timeout", None
     return "error", ename
+
+
+def _plain(name):
+    """An exception name from the kernel as the grader may show it: word characters and dots
+    only (a class name can be any string: newlines, Markdown), at most 60 of them."""
+    return re.sub(r"[^\w.]", "_", str(name), flags=re.ASCII)[:60] or "Exception"
 
 
 def _stdout(cell):

@@ -1,0 +1,52 @@
+"""Gradescope's autograder: grade ``/autograder/submission/*.ipynb``, write results.json.
+
+Gradescope runs ``run_autograder`` (see ``exercises/gradescope/``) with the student's files
+in ``/autograder/submission``; the results file is written by :mod:`..report.gradescope`.
+The set's own checks (:mod:`.trust`) are left to ``release`` and to the class run: in a fresh
+container each submission would pay for grading the source again.
+"""
+import json
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from ..report.gradescope import results_json
+from .classroom import grade_all
+from .options import Options
+from .submissions import SYMLINK, Found, pick_in_folder
+from .verdict import is_grader_error, not_graded
+
+
+def run(args, exercise):
+    """``grade NAME --gradescope``: grade one submission, write ``args.results``; exit 3 on a
+    grader error. The submission is picked as in a student's folder (the notebook named like
+    the set, else the largest); a symbolic link is not followed."""
+    start = time.monotonic()
+    skipped = []
+    folder = Path(args.submission_dir)
+    path, _, status = pick_in_folder(folder, exercise.name, skipped) if folder.is_dir() and \
+        not folder.is_symlink() else (None, None, SYMLINK if folder.is_symlink() else None)
+    for line in skipped:
+        print(f"grade: skipped {line}", file=sys.stderr)
+    if path is None:
+        result = not_graded(exercise, "submission",
+                            status if status == SYMLINK else "no notebook submitted")
+    else:
+        with tempfile.TemporaryDirectory(prefix="rotlib-gradescope-") as tmp:
+            subs, out = Path(tmp) / "submissions", Path(tmp) / "out"
+            subs.mkdir()
+            shutil.copyfile(path, subs / "submission.ipynb")
+            found = Found(files={"submission": subs / "submission.ipynb"})
+            options = Options(args.cell_timeout, args.timeout)
+            results = grade_all(exercise, found, out, options, 1) or {}
+        result = results.get("submission") or not_graded(exercise, "submission", "interrupted")
+    results_path = Path(args.results)
+    results_path.parent.mkdir(parents=True, exist_ok=True)
+    graded_file = path.relative_to(folder).as_posix() if path is not None and skipped else None
+    data = results_json(result, time.monotonic() - start, args.visibility, graded_file)
+    results_path.write_text(json.dumps(data, indent=2), encoding="utf-8")
+    print(f"grade: {result['total']:g} / {result['max']:g} ({result['status']}); "
+          f"wrote {results_path}", file=sys.stderr)
+    return 3 if is_grader_error(result) else 0
