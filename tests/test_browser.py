@@ -407,11 +407,11 @@ def test_notebook_shows_everything_and_opens_unmodified(page, course, notebook, 
 
 
 # the student's part: a wrong answer (post-multiplied, where fixed axes pre-multiply), then
-# the right one
+# the right one, both in the numbers a1, a2, a3 that the set draws for each student
 STUDENT_SET = "exercises/release/composition.ipynb"
 STUDENT_PART = "compose_fixed"
-WRONG = "R_fixed = rl.rotz(120, degrees=True) @ rl.roty(45, degrees=True) @ rl.rotx(-30, degrees=True)"
-RIGHT = "R_fixed = rl.rotx(-30, degrees=True) @ rl.roty(45, degrees=True) @ rl.rotz(120, degrees=True)"
+WRONG = "R_fixed = rl.rotz(a1, degrees=True) @ rl.roty(a2, degrees=True) @ rl.rotx(a3, degrees=True)"
+RIGHT = "R_fixed = rl.rotx(a3, degrees=True) @ rl.roty(a2, degrees=True) @ rl.rotz(a1, degrees=True)"
 
 
 def test_a_student_works_an_exercise_set_with_the_keyboard(page, course, shot):
@@ -424,7 +424,8 @@ def test_a_student_works_an_exercise_set_with_the_keyboard(page, course, shot):
     check = first(f"# CHECK {STUDENT_PART}")
     open_notebook(page, course, STUDENT_SET)
     cell(page, setup).locator(".jp-InputPrompt").click()  # select it, in command mode
-    page.keyboard.press("Shift+Enter")
+    for _ in range(setup, answer):  # run it and what follows (the student's numbers)
+        page.keyboard.press("Shift+Enter")
     expect(cell(page, setup).locator(".jp-InputPrompt")).to_contain_text("[1]")
     for typed, mark in ((WRONG, "✘"), (RIGHT, "✔")):
         cell(page, answer).locator(".cm-content").click()
@@ -432,7 +433,7 @@ def test_a_student_works_an_exercise_set_with_the_keyboard(page, course, shot):
         page.keyboard.type(f"# ANSWER {STUDENT_PART}\n{typed}")
         page.keyboard.press("Shift+Enter")  # runs the answer, selects the check below it
         page.keyboard.press("Shift+Enter")
-        line = cell(page, check).locator(".jp-OutputArea-output")
+        line = cell(page, check).locator(".jp-OutputArea")
         expect(line).to_contain_text(mark)
         shot(f"student-{'wrong' if mark == '✘' else 'right'}", cell(page, check))
         print(f"{mark} answer {typed!r}: {line.inner_text().strip()}")
