@@ -119,6 +119,8 @@ def test_grading_with_variants_and_copy_detection(course):
         rows = {r["student"]: r for r in csv.DictReader(f)}
     assert rows["alice"]["fixed"] == "2" and rows["bob"]["fixed"] == "2"
     assert rows["carol"]["fixed"] == "0" and rows["dave"]["fixed"] == "0"
+    assert rows["dave"]["status"].startswith("the generic self-study copy")   # told, not hidden
+    assert rows["alice"]["status"] == "ok"
     report = (out / "report.md").read_text()
     assert "carol: fixed: the answer is right for alice's numbers" in report
     assert "dave: fixed: the answer is right for the generic copy's numbers" in report
@@ -129,3 +131,22 @@ def test_grading_with_variants_and_copy_detection(course):
                             str(course["root"] / "source" / "tiny.ipynb")]) == 0
     with open(out2 / "grades.csv", newline="") as f:
         assert {r["student"]: r["fixed"] for r in csv.DictReader(f)}["dave"] == "2"
+
+
+def test_gradescope_draws_the_student_of_the_submission_metadata(course, tmp_path):
+    folder = course["root"] / "release" / "tiny"
+    formula = "R_a = rl.rotz(alpha) @ {'x': rl.rotx, 'y': rl.roty}[axis](0.4)"
+    ag = tmp_path / "autograder"
+    (ag / "submission").mkdir(parents=True)
+    nbformat.write(_solve(nbformat.read(folder / "alice.ipynb", as_version=4), formula),
+                   ag / "submission" / "tiny.ipynb")
+    common = ["grade", "tiny", "--gradescope", "--submission-dir", str(ag / "submission"),
+              "--source", str(course["root"] / "source" / "tiny.ipynb"),
+              "--secret", str(course["secret"])]
+    (ag / "submission_metadata.json").write_text(json.dumps(
+        {"users": [{"email": "alice.x@example.edu", "sid": "alice", "name": "Alice"}]}))
+    assert course_cli.main(common + ["--results", str(ag / "r1.json")]) == 0
+    assert json.loads((ag / "r1.json").read_text())["score"] == 2
+    (ag / "submission_metadata.json").write_text(json.dumps({"users": [{"email": "bob@x"}]}))
+    assert course_cli.main(common + ["--results", str(ag / "r2.json")]) == 0
+    assert json.loads((ag / "r2.json").read_text())["score"] == 0   # bob's numbers, not these

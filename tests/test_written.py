@@ -1,6 +1,7 @@
 """Written answers: collected in written.csv, graded by hand, merged with --manual."""
 import csv
 import json
+from pathlib import Path
 
 import nbformat
 import pytest
@@ -89,3 +90,39 @@ def test_collect_grade_by_hand_and_merge(tmp_path):
     assert course_cli.main(common) == 0
     row = _rows(out / "written.csv")[0]
     assert row["answer"] == "Another answer." and row["points"] == "" and row["comment"] == ""
+
+
+def test_a_notebook_of_another_set_beside_written_parts(tmp_path):
+    """A wrong-set notebook (no written answers at all) gets a row like everyone else."""
+    src, subs, out = tmp_path / "tiny.ipynb", tmp_path / "subs", tmp_path / "out"
+    nbformat.write(source(), src)
+    subs.mkdir()
+    nbformat.write(student("An answer."), subs / "ana.ipynb")
+    (subs / "max.ipynb").write_bytes(
+        (Path(__file__).resolve().parents[1] / "exercises" / "release" / "zyz_euler.ipynb")
+        .read_bytes())
+    assert course_cli.main(["grade", "tiny", str(subs), "--out", str(out), "--source",
+                            str(src)]) == 0
+    grades = {r["student"]: r for r in _rows(out / "grades.csv")}
+    assert grades["max"]["status"] == "not the tiny set" and grades["max"]["why_fixed"] == "0"
+
+
+def test_hand_grades_stay_without_manual_and_multiline_answers_keep_them(tmp_path):
+    src, subs, out = tmp_path / "tiny.ipynb", tmp_path / "subs", tmp_path / "out"
+    nbformat.write(source(), src)
+    subs.mkdir()
+    nbformat.write(student("First line,\nsecond line; =1+1 is not a formula here."),
+                   subs / "ana.ipynb")
+    common = ["grade", "tiny", str(subs), "--out", str(out), "--source", str(src)]
+    assert course_cli.main(common) == 0
+    rows = _rows(out / "written.csv")
+    rows[0]["points"], rows[0]["comment"] = "3", "Good."
+    filled = tmp_path / "filled.csv"
+    with open(filled, "w", newline="", encoding="utf-8") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    assert course_cli.main(common + ["--manual", str(filled)]) == 0
+    assert course_cli.main(common) == 0                  # later run, no --manual
+    grades = {r["student"]: r for r in _rows(out / "grades.csv")}
+    assert grades["ana"]["why_fixed"] == "3" and grades["ana"]["total"] == "5"

@@ -38,9 +38,38 @@ _SYSTEM = ["/usr", "/bin", "/sbin", "/lib", "/lib32", "/lib64", "/libx32"]
 _TMP_SIZE = 64 << 20  # the private /tmp and /dev/shm (RAM): the scratch folder is for files
 
 
+RUN_BLOCK = 256
+"""uids per grading run: two runs on one machine (shards, two sets at once) never share a
+uid, so one run's kernels cannot use up another's process limit."""
+_run = {}
+
+
 def kernel_uid(slot):
-    """The unprivileged uid of the kernels of grading worker `slot` (0, 1, ...)."""
-    return KERNEL_UID_BASE + slot
+    """The unprivileged uid of the kernels of grading worker `slot` (0, 1, ...) of this run:
+    ``KERNEL_UID_BASE + RUN_BLOCK * run + slot``, with `run` a block of uids this grading
+    process holds (a lock file under the system temp folder) while it lives."""
+    if "block" not in _run:
+        _run["block"] = _hold_uid_block()
+    return KERNEL_UID_BASE + RUN_BLOCK * _run["block"] + slot
+
+
+def _hold_uid_block(blocks=64):
+    """The first block of kernel uids no other grading process holds (its lock is kept open
+    until this process ends); block 0 if every lock is taken."""
+    import fcntl
+    import tempfile
+    folder = os.path.join(tempfile.gettempdir(), "rotlib-kernel-uids")
+    os.makedirs(folder, mode=0o700, exist_ok=True)
+    for block in range(blocks):
+        fd = os.open(os.path.join(folder, f"{block}.lock"), os.O_RDWR | os.O_CREAT, 0o600)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            continue
+        _run["fd"] = fd   # held, not closed: the lock lasts as long as this process
+        return block
+    return 0
 
 
 @functools.cache

@@ -149,13 +149,13 @@ def _role(cell, parts):
     meta = meta if isinstance(meta, dict) else {}
     for part in parts:
         if (match == ("CHECK", part.id)
-                or (meta.get("role") == "check" and meta.get("part") == part.id)
+                or (str(meta.get("role")).lower() == "check" and meta.get("part") == part.id)
                 or _same_id(cell, part.check)
                 or _normal(src) == _normal(_source(part.check))):
             return "check", part.id
     for part in parts:
         if (match == ("ANSWER", part.id)
-                or (meta.get("role") == "answer" and meta.get("part") == part.id)
+                or (str(meta.get("role")).lower() == "answer" and meta.get("part") == part.id)
                 or _same_id(cell, part.answer)):
             return "answer", part.id
     return None, None

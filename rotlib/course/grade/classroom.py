@@ -46,6 +46,10 @@ def grade_all(exercise, found, outdir, options, jobs, regrade=(), outputs=None):
     progress = _Progress(len(found.files), len(found.files) - len(todo))
     if todo:
         _say_isolation()
+        if isolation.mode() in ("landlock", "none") and jobs > 1:
+            print("grade: one submission at a time: without namespaces a kernel could reach "
+                  "the kernels graded beside it (their limits, their priority)", file=sys.stderr)
+            jobs = 1
     try:
         jobs_todo = {s: (exercise, s, p) for s, p in todo.items()}
         for student, result, seconds in _run_parallel(jobs_todo, options, jobs):

@@ -30,18 +30,19 @@ def run(args, exercise):
         not folder.is_symlink() else (None, None, SYMLINK if folder.is_symlink() else None)
     for line in skipped:
         print(f"grade: skipped {line}", file=sys.stderr)
+    student = _student_id(folder, exercise)
     if path is None:
-        result = not_graded(exercise, "submission",
+        result = not_graded(exercise, student,
                             status if status == SYMLINK else "no notebook submitted")
     else:
         with tempfile.TemporaryDirectory(prefix="rotlib-gradescope-") as tmp:
             subs, out = Path(tmp) / "submissions", Path(tmp) / "out"
             subs.mkdir()
             shutil.copyfile(path, subs / "submission.ipynb")
-            found = Found(files={"submission": subs / "submission.ipynb"})
+            found = Found(files={student: subs / "submission.ipynb"})
             options = Options(args.cell_timeout, args.timeout)
             results = grade_all(exercise, found, out, options, 1) or {}
-        result = results.get("submission") or not_graded(exercise, "submission", "interrupted")
+        result = results.get(student) or not_graded(exercise, student, "interrupted")
     results_path = Path(args.results)
     results_path.parent.mkdir(parents=True, exist_ok=True)
     graded_file = path.relative_to(folder).as_posix() if path is not None and skipped else None
@@ -50,3 +51,23 @@ def run(args, exercise):
     print(f"grade: {result['total']:g} / {result['max']:g} ({result['status']}); "
           f"wrote {results_path}", file=sys.stderr)
     return 3 if is_grader_error(result) else 0
+
+
+def _student_id(submission_dir, exercise):
+    """The id a set with per-student numbers draws them from: Gradescope's
+    ``submission_metadata.json`` (beside the submission folder) names the student; its
+    ``sid`` (the student id the course roster gives Gradescope), else the e-mail's local part.
+    Without per-student numbers, or without the file, the id does not matter: "submission"."""
+    if not (exercise.has_variants and exercise.secret is not None):
+        return "submission"
+    meta = Path(submission_dir).parent / "submission_metadata.json"
+    try:
+        user = json.loads(meta.read_text(encoding="utf-8"))["users"][0]
+        sid = str(user.get("sid") or "").strip() or str(user["email"]).split("@")[0]
+    except (OSError, ValueError, KeyError, IndexError, TypeError, AttributeError):
+        print(f"grade: WARNING: no student in {meta}: this set's per-student numbers cannot "
+              "be drawn; graded on the public numbers", file=sys.stderr)
+        return "submission"
+    print(f"grade: student {sid!r} (from {meta.name}): graded on their own numbers",
+          file=sys.stderr)
+    return sid

@@ -4,20 +4,24 @@ Each result of a set with WRITTEN parts carries ``result["written"] = {part: {"t
 "max"}}`` (collected from the submission when it was graded). At the end of every run:
 
 - ``OUTDIR/written.csv`` (``student, part, answer, points, comment``) is written for the
-  teacher to fill in; the points and comments already in it are kept for every answer that
-  did not change (a resubmission with a new answer gets an empty row again);
-- with ``--manual FILE`` (that file, filled in), each written part gets its points and the
-  comment as its feedback; without points the part is "awaiting your teacher's grade" (0).
+  teacher to fill in, in place or as a copy given with ``--manual FILE``; the points and
+  comments in it (and in the ``--manual`` file, which wins) are kept for every answer that did
+  not change (a resubmission with a new answer gets an empty row again), so they count in
+  every later run, with ``--manual`` or without;
+- each written part gets its points and the comment as its feedback; without points the part
+  is "awaiting your teacher's grade" (0).
 """
 import copy
 import csv
 import os
 
+from ..report.escape import cell
 from ..tables import read_rows
 from .options import UsageError
 
 COLUMNS = ("student", "part", "answer", "points", "comment")
 AWAITING = "Awaiting your teacher's grade."
+MAX_CELL = 12_000   # a written answer is at most 10,000 characters (author.written)
 
 
 def read_manual(path):
@@ -65,23 +69,28 @@ def apply_manual(results, manual):
     return out
 
 
-def write_written_csv(outdir, results):
+def write_written_csv(outdir, results, given=None):
     """``written.csv``: one row per student and written part, keeping the teacher's points
-    and comments for answers that did not change."""
+    and comments for answers that did not change: those already in it, and those of `given`
+    (a ``--manual`` file, which wins). Returns what the file now holds (:func:`read_manual`'s
+    form), the hand grades of this run."""
     path = outdir / "written.csv"
     kept = read_manual(path) if path.is_file() else {}
+    kept.update(given or {})
     rows = []
     for student in sorted(results):
         for pid, w in (results[student].get("written") or {}).items():
             answer, points, comment = kept.get((student, pid), (None, None, ""))
-            same = answer is not None and answer == w["text"]
+            same = answer is not None and cell(answer, MAX_CELL) == cell(w["text"], MAX_CELL)
             rows.append([student, pid, w["text"], "" if not same or points is None
                          else f"{points:g}", comment if same else ""])
     if not rows:
-        return
+        return {}
     tmp = outdir / ".written.csv.tmp"
     with open(tmp, "w", newline="", encoding="utf-8") as f:
         writer = csv.writer(f)
         writer.writerow(COLUMNS)
-        writer.writerows(rows)
+        writer.writerows([[cell(v, limit=MAX_CELL) for v in row] for row in rows])
     os.replace(tmp, path)
+    return {(s, pid): (answer, float(points) if points else None, comment)
+            for s, pid, answer, points, comment in rows}

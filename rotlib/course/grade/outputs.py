@@ -67,8 +67,8 @@ def finish(outdir, set_name, part_ids, results, outputs=None):
     overrides are applied here, to copies (the saved results stay as graded).
     """
     outputs = outputs or OutputOptions()
-    write_written_csv(outdir, results)
-    final = apply_manual(results, outputs.manual)
+    hand = write_written_csv(outdir, results, outputs.manual)
+    final = apply_manual(results, hand)
     final = apply_lateness(final, outputs.deadline, outputs.roster, outputs.late_penalty)
     final = apply_adjustments(final, outputs.adjustments)
     part_ids = list(part_ids) + [pid for pid in _written_ids(results) if pid not in part_ids]

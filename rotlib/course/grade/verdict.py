@@ -38,7 +38,22 @@ def grade_file(exercise, student, path, options, worker):
     with scratch_folder() as root:  # removed even if the kernel made it hard (chattr +i, 000)
         records, reply = execute(graded, root, options, worker)
     result = _judge(exercise, student, graded, marker, records, reply, options)
+    if exercise.has_variants and exercise.secret is not None and _generic_copy(nb):
+        result["problems"].append(GENERIC_COPY)
+        result["status"] = GENERIC_COPY if result["status"] == "ok" else result["status"]
     return _with_written(result, exercise, nb)
+
+
+GENERIC_COPY = ("the generic self-study copy, whose numbers are not the student's own: graded "
+                "on the student's numbers")
+
+
+def _generic_copy(nb):
+    """Does the notebook hold the generic copy's numbers cell (not a personal copy's)?"""
+    from ..author.variants import params_cell_source
+    mark = params_cell_source({}).split("\n", 1)[0]
+    return any(c.get("cell_type") == "code" and str(c.get("source", "")).startswith(mark)
+               for c in nb.cells)
 
 
 def _with_written(result, exercise, nb):

@@ -25,6 +25,8 @@ NOTEBOOK_METADATA = {
                    "name": "python3"},
     "language_info": {"name": "python"},
 }
+"""The release's notebook metadata; ``language_info`` is the source's own where it has one
+(JupyterLab rewrites a partial one on opening, and the notebook would show as modified)."""
 
 
 def release_cell_id(set_name, index, cell):
@@ -68,10 +70,15 @@ def release_notebook(source_path, student=variants.GENERIC, secret=None):
     cells = [_release_cell(exercise.name, i, c, params)
              for i, c in enumerate(exercise.notebook.cells)]
     nb = nbformat.v4.new_notebook(cells=[c for c in cells if c is not None],
-                                  metadata=NOTEBOOK_METADATA)
+                                  metadata=_metadata(exercise.notebook))
     nb.nbformat, nb.nbformat_minor = 4, 5
     nbformat.validate(nb)
     return nbformat.writes(nb) + "\n"
+
+
+def _metadata(source):
+    info = source.get("metadata", {}).get("language_info")
+    return {**NOTEBOOK_METADATA, **({"language_info": dict(info)} if info else {})}
 
 
 class Refused(Exception):

@@ -33,6 +33,9 @@ def terminal_lines(summary):
         common = f"; most common mistake: {top[1]} ({len(top[2])})" if top else ""
         lines.append(f"  {p.id}: mean {p.mean:.2f} / {p.max:g}, full points {p.full} of "
                      f"{p.graded}{common}")
+    if summary.integrity:
+        lines.append(f"  {len(summary.integrity)} integrity note(s) (code that hides what it "
+                     "calls, answers fitting another student's numbers): see the report")
     if summary.late:
         lines.append(f"  {len(summary.late)} late submission(s)")
     if summary.grader_errors:

@@ -28,3 +28,13 @@ def escape(text, markdown=True, limit=400):
     text = text.replace("#", "\\#")
     return _BLOCK_START.sub(lambda m: m.group(0) + "\\" if m.group(0)[0].isdigit()
                             else "\\" + m.group(0), text)
+
+
+FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
+
+
+def cell(text, limit=400):
+    """`text` for a cell of a CSV file that a spreadsheet may open: one line, and a leading
+    ``'`` where it would otherwise start a formula (``=cmd|...``, ``+1+1``, ``@SUM(...)``)."""
+    text = escape(text, markdown=False, limit=limit)
+    return "'" + text if text.startswith(FORMULA_START) else text

@@ -16,6 +16,7 @@ Optional roster columns fill the identities: ``name``, ``email``, ``canvas_id``,
 import csv
 import os
 
+from .escape import cell
 from .feedback import num
 
 FORMATS = ("canvas", "moodle")
@@ -24,7 +25,7 @@ FORMATS = ("canvas", "moodle")
 def _write(path, rows, encoding="utf-8"):
     tmp = path.with_name(f".{path.name}.tmp")
     with open(tmp, "w", newline="", encoding=encoding) as f:
-        csv.writer(f).writerows(rows)
+        csv.writer(f).writerows([[cell(v) for v in row] for row in rows])
     os.replace(tmp, path)
 
 

@@ -2,7 +2,7 @@
 import csv
 import os
 
-from .escape import escape
+from .escape import cell
 from .feedback import num
 
 
@@ -13,9 +13,9 @@ def write_csv(path, ids, results):
         out = csv.writer(f)
         out.writerow(["student", *ids, "total", "max", "status"])
         for r in sorted(results, key=lambda r: r["student"]):
-            out.writerow([escape(r["student"], markdown=False),
+            out.writerow([cell(r["student"]),
                           *(num(r["parts"][i]["points"]) for i in ids), num(r["total"]),
-                          num(r["max"]), escape(r["status"], markdown=False, limit=200)])
+                          num(r["max"]), cell(r["status"], limit=200)])
     os.replace(tmp, path)
 
 
