@@ -25,10 +25,13 @@ ZYZ_NO_BRANCH = '''def my_matrix_to_zyz(R, branch=1):
     """Ignores the branch."""
     return my_zyz_up(R)
 
-def my_zyz_up(R):
-    if np.hypot(R[0, 2], R[1, 2]) <= 1e-15:
-        return np.array([0.0, 0.0 if R[2, 2] > 0 else pi, np.arctan2(R[1, 0], R[1, 1])])
-    return np.array([np.arctan2(R[1, 2], R[0, 2]), np.arccos(R[2, 2]), np.arctan2(R[2, 1], -R[2, 0])])'''
+def my_zyz_up(R):   # accurate (psi read from Rz(-phi) R, lesson 03), branch 1 only
+    s = np.hypot(R[0, 2], R[1, 2])
+    phi = 0.0 if s <= 1e-15 else np.arctan2(R[1, 2], R[0, 2])
+    c, d = np.cos(phi), np.sin(phi)
+    r13, r21, r22 = c * R[0, 2] + d * R[1, 2], c * R[1, 0] - d * R[0, 0], c * R[1, 1] - d * R[0, 1]
+    theta = (0.0 if R[2, 2] > 0 else pi) if s <= 1e-15 else np.arctan2(r13, R[2, 2])
+    return np.array([phi, theta, np.arctan2(r21, r22)])'''
 
 NAIVE_RPY = """def my_matrix_to_rpy(R):
     return np.array([np.arctan2(R[1, 0], R[0, 0]), np.arcsin(-R[2, 0]), np.arctan2(R[2, 1], R[2, 2])])"""

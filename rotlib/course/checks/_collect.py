@@ -80,7 +80,15 @@ def _rotlib_error(exc):
 
 
 def _rotlib_call(fn, args, kwargs, budget):
-    """Call ``fn(*args, **kwargs)`` with an alarm after ``budget`` seconds (main thread only)."""
+    """Call ``fn(*args, **kwargs)`` with an alarm after ``budget`` seconds (main thread only);
+    what it prints is dropped (dozens of test calls would bury the check's one line)."""
+    import contextlib
+    import io
+    with contextlib.redirect_stdout(io.StringIO()):
+        return _rotlib_call_quietly(fn, args, kwargs, budget)
+
+
+def _rotlib_call_quietly(fn, args, kwargs, budget):
     import signal
 
     def _alarm(signum, frame):

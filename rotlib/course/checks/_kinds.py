@@ -11,6 +11,10 @@ from . import _collect
 from ._core import (Raised, Verdict, correct, decode, parse_emitted, raised_name, register,
                     wrong)
 
+RETURNS_NONE = Verdict(0.0, "✘ Not answered yet. Your function returns None for every input. "
+                             "Hint: fill in its body and end it with return (a function that "
+                             "only prints returns None).", "not_answered")
+
 NOT_EVALUATED = Verdict(0.0, "✘ Your answer could not be evaluated: nothing was reported "
                              "(did an earlier cell fail or hang?).", "not_evaluated")
 
@@ -118,7 +122,7 @@ class FunctionChecker(ValueChecker):
         if len(outputs) != len(cases):
             return NOT_EVALUATED
         if all(out is None for out in outputs):
-            return wrong("not_answered", "")
+            return RETURNS_NONE
         verdicts = [self._case(out, x, kw, problem) for out, (x, kw) in zip(outputs, cases)]
         kinds = [self.describe_case(x, kw, **problem) for x, kw in cases]
         calls = [_call_text(kw) for _, kw in cases]

@@ -231,6 +231,11 @@ def _stdout(cell):
     return text[-_MAX_PROBE_OUTPUT:]
 
 
+UNSTOPPABLE_GRACE = 3.0
+"""Seconds a timed-out cell has, after the interrupt, to stop and deliver what it printed (up
+to the output cap) before the kernel counts as unstoppable and the run ends."""
+
+
 def _watchdog():
     """End the run as soon as the kernel is dead, or hangs past its timeout unstoppably."""
     while True:
@@ -241,7 +246,7 @@ def _watchdog():
         if not sandbox.is_alive(_state.kernel_pid):
             late = n is not None and time.monotonic() - started > _state.timeout
             _end_run(n, "timeout" if late else "kernel died")
-        if n is not None and time.monotonic() - started > _state.timeout + 1.5:
+        if n is not None and time.monotonic() - started > _state.timeout + UNSTOPPABLE_GRACE:
             _end_run(n, "timeout")
 
 

@@ -53,7 +53,7 @@ MAX_PROCESSES = 256
 """Processes and threads a student's kernel may have (its own uid's count, with bubblewrap)."""
 MAX_OPEN_FILES = 1024
 """Open file descriptors of a student's kernel."""
-MAX_CELL_OUTPUT = 10 << 20
+MAX_CELL_OUTPUT = 2 << 20
 """Characters of output a cell may print (beyond, dropped): a print in an endless loop would
 otherwise bury the grader's process in gigabytes of output before the cell times out."""
 

@@ -121,7 +121,7 @@ def _failures(graded, cells):
         if index in graded.probes or r["outcome"] == "passed":
             continue
         what = {"timeout": "timed out", "kernel died": "the kernel died"}.get(
-            r["outcome"], raised_name(r["ename"]) if r.get("ename") else "an error")
+            r["outcome"], r.get("ename") or "an error")
         line = _syntax_line(graded.notebook.cells[index].source) if r.get("ename") in SYNTAX \
             else None
         out.append((index, _where(graded, index), what, line))
@@ -151,8 +151,8 @@ def _consequence(emitted, probe_index, failed):
     if not earlier or "NameError" not in _raised(emitted):
         return None
     _, where, what, line = earlier[0]
-    return (0.0, f"Not graded: {where} (above) failed ({what}{_at(line)}), so this answer was "
-                 "never defined; fix that cell first.", "not_evaluated")
+    return (0.0, f"Not graded: {where} failed ({what}{_at(line)}), so this answer was never "
+                 "defined; fix that cell first.", "not_evaluated")
 
 
 def _at(line):
@@ -219,7 +219,7 @@ def _problems(graded, records, cells, final, reply, options):
         if r["outcome"] == "error" and r.get("ename") == "NameError" and problems:
             continue
         if r["outcome"] == "error":
-            what = "syntax error" if r.get("ename") in SYNTAX else raised_name(r.get("ename"))
+            what = "syntax error" if r.get("ename") in SYNTAX else f"{r['ename']}"
             problems.append(f"{what} in {where}")
         elif r["outcome"] in ("timeout", "kernel died"):
             problems.append(("timed out" if r["outcome"] == "timeout" else "kernel died")

@@ -5,6 +5,9 @@ the student id) goes through :func:`~.escape.escape`: one line, cut, no Markdown
 """
 from .escape import escape
 
+MESSAGE_LIMIT = 1200
+"""Characters of a part's message or note kept (a checker's sentence and hint fit whole)."""
+
 GRADER_ERROR_NOTE = ("This is a failure of the grading machine, not of your notebook: "
                      "nothing was held against you, and it will be graded again.")
 
@@ -14,22 +17,23 @@ def feedback_text(result):
     lines = [f"# {escape(result['set'])}: feedback for {escape(result['student'])}", "",
              f"**Total: {num(result['total'])} / {num(result['max'])} points**", ""]
     if result["status"] != "ok":
-        lines += [f"Status: {escape(result['status'])}.", ""]
+        lines += [f"Status: {escape(student_status(result['status']))}.", ""]
     if result["status"].startswith("grader error"):
         lines += [GRADER_ERROR_NOTE, ""]
     lines += [escape(n) for n in result.get("submission_notes") or []]
     lines += [""] if result.get("submission_notes") else []
     for pid, p in result["parts"].items():
         lines += [f"## {escape(pid)}: {num(p['points'])} / {num(p['max'])}", "",
-                  escape(p["message"])]
-        lines += [""] + [f"- {escape(n)}" for n in p["notes"]] if p["notes"] else []
+                  escape(p["message"], limit=MESSAGE_LIMIT)]
+        lines += [""] + [f"- {escape(n, limit=MESSAGE_LIMIT)}" for n in p["notes"]] \
+            if p["notes"] else []
         lines.append("")
     if result["problems"]:
         lines += ["## What did not run", ""]
         if result.get("first_error"):
             lines += [f"The first error: {escape(result['first_error'])}. Later errors may "
                       "only be its consequences: fix this one first.", ""]
-        lines += [f"- {sentence(x)}" for x in result["problems"]]
+        lines += [f"- {sentence(student_status(x))}" for x in result["problems"]]
         lines.append("")
     mode = result.get("isolation")
     if mode == "landlock":
@@ -38,6 +42,23 @@ def feedback_text(result):
     elif mode == "none" or (mode is None and result.get("unsandboxed")):
         lines += ["_(Graded without the Landlock sandbox: it is not available here.)_", ""]
     return "\n".join(lines)
+
+
+def student_status(status):
+    """The status as the student reads it: an exception named by the student's own code
+    (``MyError_0_1234 in cell 7``) is "an exception of your own", so no class name made up
+    from the hidden inputs (or anything else the kernel saw) reaches the student; the teacher's
+    grades.csv keeps the name."""
+    import re
+
+    from ..checks._core import raised_name
+
+    def one(piece):
+        m = re.match(r"([\w.]+) in (cell \d+|the check of part \w+)(.*)$", piece)
+        if not m:   # "syntax error in cell 4", "timed out ...": the grader's own words
+            return piece
+        return f"{raised_name(m.group(1))} in {m.group(2)}{m.group(3)}"
+    return "; ".join(one(piece) for piece in str(status).split("; "))
 
 
 def sentence(problem, markdown=True):
