@@ -195,3 +195,23 @@ def test_late_work_is_flagged_and_penalised(tmp_path, capsys):
     assert "## Late submissions (1)" in (merged / "report.md").read_text()
     assert course_cli.main(["merge", str(out), "--out", str(merged), "--deadline", "soon"]) == 2
     assert "not a date and time" in capsys.readouterr().err
+
+
+def test_spreadsheet_cells_cannot_start_formulas(tmp_path):
+    from rotlib.course.report.escape import cell
+    assert [cell(x) for x in ("=cmd|' -C calc'!A0", "+1+1", "-2+3", "@SUM(1)", "alice")] == \
+        ["'=cmd|' -C calc'!A0", "'+1+1", "'-2+3", "'@SUM(1)", "alice"]
+    out = _out(tmp_path, "a", [result("=1+1", 2, 5)])
+    assert course_cli.main(["merge", str(out), "--out", str(tmp_path / "m"),
+                            "--format", "canvas"]) == 0
+    assert "'=1+1," in (tmp_path / "m" / "grades.csv").read_text()
+    assert "'=1+1," in (tmp_path / "m" / "canvas.csv").read_text()
+
+
+def test_the_student_reads_no_exception_name_of_their_own():
+    from rotlib.course.report.feedback import feedback_text, student_status
+    assert student_status("Secret_0_12345 in cell 3; ZeroDivisionError in cell 5") == \
+        "an exception of your own in cell 3; ZeroDivisionError in cell 5"
+    assert student_status("syntax error in cell 4") == "syntax error in cell 4"
+    text = feedback_text(result("x", 0, 0, status="Leak_hidden_0_5 in cell 7"))
+    assert "Leak_hidden" not in text and "an exception of your own in cell 7" in text
