@@ -303,7 +303,7 @@ def test_the_first_real_error_is_named_not_its_consequences(truthful):
     assert (row["fixed"], row["zyz"]) == ("0", "3")
     text = (truthful["out"] / "feedback" / "syntax_then_use.md").read_text()
     assert "SyntaxError in cell 3, line 2" in text    # line 1 is "# ANSWER fixed"
-    assert "above) failed" in text
+    assert "Not graded: cell 3 failed (SyntaxError, line 2), so this answer was never" in text
 
 
 def test_kernel_text_cannot_write_markdown(truthful):
