@@ -48,6 +48,15 @@ def test_parts_and_answers_are_found():
         written_parts(new_notebook(cells=[new_markdown_cell("<!-- WRITTEN why -->")]))
 
 
+def _write_rows(path, rows):
+    """The teacher's filled-in copy of written.csv."""
+    with open(path, "w", newline="", encoding="utf-8") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    return path
+
+
 def _rows(path):
     with open(path, newline="", encoding="utf-8") as f:
         return list(csv.DictReader(f))
@@ -71,11 +80,7 @@ def test_collect_grade_by_hand_and_merge(tmp_path):
     assert "Awaiting your teacher's grade" in (out / "feedback" / "ana.md").read_text()
     # the teacher fills in the file and merges it
     written[0]["points"], written[0]["comment"] = "2.5", "Right idea; say which frame R_new is in."
-    manual = tmp_path / "manual.csv"
-    with open(manual, "w", newline="", encoding="utf-8") as f:
-        w = csv.DictWriter(f, fieldnames=list(written[0]))
-        w.writeheader()
-        w.writerows(written)
+    manual = _write_rows(tmp_path / "manual.csv", written)
     assert course_cli.main(common + ["--manual", str(manual)]) == 0
     grades = {r["student"]: r for r in _rows(out / "grades.csv")}
     assert grades["ana"]["why_fixed"] == "2.5" and grades["ana"]["total"] == "4.5"
@@ -117,11 +122,7 @@ def test_hand_grades_stay_without_manual_and_multiline_answers_keep_them(tmp_pat
     assert course_cli.main(common) == 0
     rows = _rows(out / "written.csv")
     rows[0]["points"], rows[0]["comment"] = "3", "Good."
-    filled = tmp_path / "filled.csv"
-    with open(filled, "w", newline="", encoding="utf-8") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    filled = _write_rows(tmp_path / "filled.csv", rows)
     assert course_cli.main(common + ["--manual", str(filled)]) == 0
     assert course_cli.main(common) == 0                  # later run, no --manual
     grades = {r["student"]: r for r in _rows(out / "grades.csv")}
