@@ -4,9 +4,25 @@
 >>> role.role, role.part, role.points
 ('CHECK', 'compose_fixed', 2.0)
 """
+import hashlib
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+
+EXERCISES = Path(__file__).resolve().parents[3] / "exercises"
+"""The course's exercises folder: ``source/`` (instructor notebooks) and ``release/``."""
+
+
+def source_path(name, source=None):
+    """The instructor notebook of set `name`: `source` if given, else ``source/NAME.ipynb``."""
+    return Path(source) if source else EXERCISES / "source" / f"{name}.ipynb"
+
+
+def release_cell_id(set_name, index, cell):
+    """The release id of a source cell: its own id, or one derived from its place if none."""
+    if cell.get("id"):
+        return cell["id"]
+    return hashlib.sha1(f"{set_name}:{index}".encode()).hexdigest()[:12]
 
 ROLE_LINE = re.compile(r"^#\s*(ANSWER|CHECK|HIDDEN)\s+([a-z][a-z0-9_]*)(?:\s+(\d+(?:\.\d+)?))?\s*$")
 # What a role line announces, read leniently (any identifier, anything after it): how the

@@ -119,15 +119,23 @@ def hidden_inputs_source(hidden_source, set_name, secret=None):
     not use ``rng`` comes back as it is."""
     if hidden_source is None or "rng" not in hidden_source:
         return hidden_source
-    from ..checks._kinds import literal
     ns = _namespace(variant_rng(set_name, "hidden", secret))
     exec(hidden_source, ns)  # noqa: S102 -- the instructor's own code
     return f"HIDDEN = {literal(list(ns['HIDDEN']))}\n"
 
 
+def literal(value):
+    """Python source that rebuilds ``value`` exactly (arrays, lists, tuples, floats)."""
+    if isinstance(value, np.ndarray):
+        return f"np.array({literal(value.tolist())})"
+    if isinstance(value, (list, tuple)):
+        items = ", ".join(literal(v) for v in value)
+        return f"({items},)" if isinstance(value, tuple) else f"[{items}]"
+    return repr(float(value)) if isinstance(value, float) else repr(value)
+
+
 def params_cell_source(params, student=GENERIC):
     """The student's copy of the VARIANT cell: their numbers as plain assignments."""
-    from ..checks._kinds import literal
     who = ("the generic copy, for self-study" if student == GENERIC
            else f"the numbers of {student}")
     lines = [f"# Your numbers ({who}): the checks use them; do not change them"]

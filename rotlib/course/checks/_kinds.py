@@ -8,6 +8,7 @@ from collections import Counter
 import numpy as np
 
 from . import _collect
+from ..author.variants import literal
 from ._core import (Raised, Verdict, correct, decode, parse_emitted, raised_name, register,
                     wrong)
 
@@ -33,16 +34,6 @@ def eval_hidden(hidden_source):
     ns = {"np": np, "rl": rl, "pi": math.pi, "nan": math.nan, "inf": math.inf}
     exec(hidden_source, ns)  # trusted: the instructor's own source
     return list(ns["HIDDEN"])
-
-
-def literal(value):
-    """Python source that rebuilds ``value`` exactly (arrays, lists, tuples, floats)."""
-    if isinstance(value, np.ndarray):
-        return f"np.array({literal(value.tolist())})"
-    if isinstance(value, (list, tuple)):
-        items = ", ".join(literal(v) for v in value)
-        return f"({items},)" if isinstance(value, tuple) else f"[{items}]"
-    return repr(float(value)) if isinstance(value, float) else repr(value)
 
 
 class ValueChecker:

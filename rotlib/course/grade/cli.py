@@ -139,8 +139,8 @@ def _secret(path):
     if path is None:
         return None
     from ..author.variants import read_secret
-    from ..release.write import ROOT
+    from ..author.format import EXERCISES
     try:
-        return read_secret(path, project=ROOT.parent)
+        return read_secret(path, project=EXERCISES.parent)
     except ValueError as exc:
         raise UsageError(str(exc)) from None

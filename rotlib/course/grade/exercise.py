@@ -66,8 +66,8 @@ def load_set(name, source=None, secret=None):
     class with the given `secret` (bytes, or None)."""
     from ..author import format as fmt
     from ..checks import plan_check
-    from ..release.write import ROOT, release_cell_id
-    path = Path(source) if source else ROOT / "source" / f"{name}.ipynb"
+    from ..author.format import EXERCISES, release_cell_id, source_path
+    path = source_path(name, source)
     if not path.is_file():
         raise UsageError(f"unknown exercise set {name!r} (no {path})")
     try:
@@ -87,7 +87,7 @@ def load_set(name, source=None, secret=None):
                   variants.hidden_inputs_source(p.hidden_source, name, secret), plan)
              for p, plan in zip(exercise.parts, plans)]
     ids = {release_cell_id(exercise.name, i, c) for i, c in enumerate(cells)}
-    marks = [(name, ids, {p.id for p in parts}), *_other_sets(ROOT / "source", name)]
+    marks = [(name, ids, {p.id for p in parts}), *_other_sets(EXERCISES / "source", name)]
     return ExerciseSet(name, parts, path.read_bytes(), marks, variant, secret, written)
 
 

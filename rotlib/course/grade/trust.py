@@ -22,8 +22,8 @@ def set_problems(exercise, name, source=None, options=None):
     """Why set `name` must not be graded (one line each; [] if it may): authoring errors, an
     out-of-date release, parts its own source does not earn in full."""
     from ..author.validate import source_errors, static_errors
-    from ..release.write import ROOT
-    path = Path(source) if source else ROOT / "source" / f"{name}.ipynb"
+    from ..author.format import source_path
+    path = source_path(name, source)
     problems = static_errors(path) + release_problems(path)
     if problems:
         return problems

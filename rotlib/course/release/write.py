@@ -11,14 +11,14 @@ the grader itself, :mod:`rotlib.course.grade.trust`): a set that fails is refuse
 per error naming the set, the part and the reason, and nothing is written for it; the other
 sets are still written.
 """
-import hashlib
 import sys
 from pathlib import Path
 
 from ..author import variants
-from ..author.format import cell_role, load_source, strip_solution
+from ..author.format import (EXERCISES, cell_role, load_source, release_cell_id,
+                             strip_solution)
 
-ROOT = Path(__file__).resolve().parents[3] / "exercises"
+ROOT = EXERCISES
 KEPT_CELL_METADATA = ("tags",)
 NOTEBOOK_METADATA = {
     "kernelspec": {"display_name": "Python 3 (ipykernel)", "language": "python",
@@ -27,13 +27,6 @@ NOTEBOOK_METADATA = {
 }
 """The release's notebook metadata; ``language_info`` is the source's own where it has one
 (JupyterLab rewrites a partial one on opening, and the notebook would show as modified)."""
-
-
-def release_cell_id(set_name, index, cell):
-    """The release id of a source cell: its own id, or one derived from its place if none."""
-    if cell.get("id"):
-        return cell["id"]
-    return hashlib.sha1(f"{set_name}:{index}".encode()).hexdigest()[:12]
 
 
 def _release_cell(set_name, index, cell, params_source=None):
