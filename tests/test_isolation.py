@@ -23,7 +23,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from rotlib.course.execute import isolation
+from rotlib.course.execute import isolation, sandbox
 from test_grade import insert, release_notebook, solved, source_notebook
 
 SECRET = "rotlib-teacher-secret-4711"
@@ -221,7 +221,8 @@ def graded(tmp_path_factory):
 @pytest.fixture(scope="module")
 def graded_without_bwrap(tmp_path_factory):
     subs = {k: v for k, v in class_submissions().items()
-            if k in ("victim_a", "scratch_traps", "error_link", "forged_probe", "read_teacher")}
+            if k in ("victim_a", "scratch_traps", "error_link", "forged_probe", "read_teacher",
+                     "persist", "resource_control", "soft_limits")}
     return grade_class(tmp_path_factory.mktemp("nobwrap"), subs, {"ROTLIB_NO_BWRAP": "1"})
 
 
@@ -324,6 +325,13 @@ def test_without_bwrap_landlock_holds_and_the_grader_says_so(graded_without_bwra
     assert total(g, "error_link") == 0
     assert "shadow" not in status(g, "read_teacher") and "own_env" not in status(g, "read_teacher")
     assert "mknod" not in status(g, "scratch_traps")
+    # the grader's processes are in the kernel's /proc, but out of its reach: seccomp stops
+    # prlimit on them (and scheduling calls on older pids), Landlock (ABI >= 6) signals
+    got = set(status(g, "resource_control").split()[0][4:].split("_"))
+    assert "prlimit" not in got and (sandbox.landlock_abi() < 6 or "signal" not in got), got
+    assert "grader error" not in status(g, "persist")
+    assert not {"raise", "unlimited", "memory", "file"} & set(
+        status(g, "soft_limits").split()[0][4:].split("_")), status(g, "soft_limits")
 
 
 @bwrap_only
@@ -336,3 +344,42 @@ def test_bwrap_in_a_user_namespace(graded_in_user_namespace):
     assert status(g, "snoop") == "Got_none in cell 3"
     assert status(g, "read_teacher") == "Got_none in cell 3"
     assert total(g, "forged_probe") == 0
+
+
+SECCOMP_PROBE = """\
+import ctypes, os, resource, sys
+from rotlib.course.execute import seccomp
+ctypes.CDLL(None).prctl(38, 1, 0, 0, 0)  # no_new_privs
+if os.geteuid() == 0:
+    seccomp.drop_capabilities()
+seccomp.install()
+import zmq  # its I/O thread sets its own scheduling by thread id: allowed
+ctx = zmq.Context(); ctx.socket(zmq.PAIR).bind("inproc://x"); ctx.term()
+parent, got = os.getppid(), []
+for name, call in [
+        ("prlimit_parent", lambda: resource.prlimit(parent, resource.RLIMIT_CORE, (0, 0))),
+        ("read_parent_limit", lambda: resource.prlimit(parent, resource.RLIMIT_NOFILE)),
+        ("raise_own", lambda: resource.setrlimit(resource.RLIMIT_NOFILE, (64, 64))),
+        ("nice_parent", lambda: os.setpriority(os.PRIO_PROCESS, parent, 1)),
+        ("nice_group", lambda: os.setpriority(os.PRIO_PGRP, os.getpgid(parent), 1)),
+        ("affinity_parent", lambda: os.sched_setaffinity(parent, {0}))]:
+    try:
+        call()
+        got.append(name)
+    except (OSError, ValueError):
+        pass
+assert resource.getrlimit(resource.RLIMIT_NOFILE)  # reading its own limits still works
+os.nice(1)                                          # and lowering its own priority
+print(",".join(got) or "none")
+"""
+
+
+@pytest.mark.skipif(not isolation.seccomp.supported(), reason="no seccomp table here")
+def test_seccomp_filter_keeps_the_kernel_out_of_other_processes():
+    """The filter every kernel installs: nothing it calls reaches its parent (the grader's
+    stand-in here), and what ipykernel needs (zmq's threads, its own limits) still works.
+    (Should the filter fail, the tries are harmless: the parent's core-dump limit, nice 1.)"""
+    proc = subprocess.run([sys.executable, "-c", SECCOMP_PROBE], capture_output=True,
+                          text=True, timeout=60, cwd=PROJECT)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.strip() == "none"

@@ -28,7 +28,7 @@ import subprocess
 import sys
 import tempfile
 
-from . import sandbox
+from . import sandbox, seccomp
 
 KERNEL_UID_BASE = 61000
 """Kernels of grading worker k run as uid ``KERNEL_UID_BASE + k`` (root grader only)."""
@@ -127,11 +127,14 @@ def weaker():
     what = ("Landlock alone" if mode() == "landlock"
             else "no confinement at all (no bubblewrap, no Landlock)")
     return (f"kernels run with {what} ({why_not_bwrap()}): they share the grader's user, "
-            "process and network namespaces, so a kernel may see other processes in /proc and "
-            "change their priority or resource limits"
+            "process and network namespaces, so a kernel may see other processes in /proc "
+            "(their command lines)"
             + ("" if mode() == "landlock" else ", and read and write any file the grader can")
-            + (", and, running as root, raise its own memory, file-size and process-count "
-               "limits" if os.geteuid() == 0 else ""))
+            + ("; a seccomp filter still keeps it from changing their limits or priority"
+               if seccomp.supported() else
+               ", and change their priority or resource limits (no seccomp filter here)")
+            + (", and as root it keeps uid 0 without capabilities" if os.geteuid() == 0
+               else ""))
 
 
 def rotlib_dir():

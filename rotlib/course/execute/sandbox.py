@@ -13,7 +13,9 @@ ipykernel starts, and before any student code, it
   ``/dev/null``), create no device node, read only what Python, numpy and rotlib need (the
   interpreter's prefix, system libraries, a few files of ``/etc``, ``/proc``, ``/sys``, the
   rotlib package) and its scratch folder, may not signal processes outside its sandbox
-  (ABI >= 6) nor use TCP (ABI >= 4: the grader speaks to it over unix sockets).
+  (ABI >= 6) nor use TCP (ABI >= 4: the grader speaks to it over unix sockets);
+- installs the seccomp filter of :mod:`.seccomp`: no ``prlimit``, ``setpriority``,
+  ``sched_set*`` on any other process, no limit raised (and, still root, no capability).
 
 Inside bubblewrap Landlock is a second wall; without it, Landlock is the only one. Landlock is
 a Linux security module usable without privileges; where it is missing the kernel runs
@@ -26,6 +28,8 @@ import subprocess
 import sys
 import threading
 import time
+
+from . import seccomp
 
 # x86_64 and aarch64 share these numbers (they were added after the syscall tables merged).
 _SYS_CREATE_RULESET, _SYS_ADD_RULE, _SYS_RESTRICT_SELF = 444, 445, 446
@@ -239,10 +243,17 @@ def kernel_main(argv=None):
     kernel_limits(settings.get("cpu", 3600))
     cap_cell_output()
     keep_streams(kernelapp.IPKernelApp)
+    if os.geteuid() == 0:  # a root grader without bubblewrap: uid 0 stays, powerless
+        seccomp.drop_capabilities()
     try:
         restrict(kernel_rules(scratch))
     except OSError as exc:
         print(f"rotlib sandbox: running unconfined ({exc})", file=sys.stderr)
+    _check(_libc.prctl(_PR_SET_NO_NEW_PRIVS, 1, 0, 0, 0), "prctl(NO_NEW_PRIVS)")
+    try:
+        seccomp.install()  # no prlimit, setpriority ... on the grader or a neighbour
+    except OSError as exc:
+        print(f"rotlib sandbox: no seccomp filter ({exc})", file=sys.stderr)
     os.chdir(scratch)
     sys.argv = ["ipykernel_launcher"] + kernel_args
     kernelapp.launch_new_instance()
