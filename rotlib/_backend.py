@@ -9,6 +9,8 @@ Every number that enters rotlib (angles, axes, matrices) goes through :func:`rea
 the scalar fast paths beside it, so one set of rules decides what is a real number.
 """
 import math
+import sys
+import threading
 from types import SimpleNamespace
 
 import numpy as np
@@ -158,16 +160,45 @@ def angles(*values, degrees=False):
 #: Batches are processed in chunks of at least this many samples so that every temporary
 #: stays in cache (about 3x faster than whole-batch passes for 10^6 rotations) ...
 CHUNK = 8192
-#: ... and in at most this many chunks: each numpy call releases the GIL, and beside a busy
-#: Python thread taking it back costs up to the switch interval (5 ms) per call, so a big
-#: batch is cut in fewer, bigger chunks.
+#: ... and in at most this many chunks (fewer numpy calls for huge batches).
 MAX_CHUNKS = 32
+#: While a batch is computed beside other Python threads, the interpreter's switch interval
+#: is at most this (seconds; Python's default is 0.005). See :func:`chunks`.
+SWITCH_INTERVAL = 5e-5
+_switch = {"depth": 0, "saved": None}
+_switch_lock = threading.Lock()
 
 
 def chunks(n):
-    """Slices covering ``range(n)`` in chunks (at least one slice, maybe empty)."""
+    """Slices covering ``range(n)`` in chunks (at least one slice, maybe empty).
+
+    Each numpy call on more than 500 elements releases the GIL, and taking it back from a
+    busy Python thread (a widget callback, a progress bar, a watchdog) waits for that
+    thread's switch interval, 5 ms by default: a batch of a few dozen numpy calls per chunk
+    would then run up to 100x slower. So while the slices are iterated and other threads
+    exist, the switch interval is lowered to :data:`SWITCH_INTERVAL` (and restored when the
+    last such batch in the process ends), which bounds each hand-back to ~50 us.
+    """
     size = max(CHUNK, -(-n // MAX_CHUNKS))
-    return [slice(start, start + size) for start in range(0, max(n, 1), size)]
+    parts = [slice(start, start + size) for start in range(0, max(n, 1), size)]
+    if n <= 500 or threading.active_count() == 1:
+        return parts
+    return _responsive(parts)
+
+
+def _responsive(parts):
+    with _switch_lock:
+        if _switch["depth"] == 0:
+            _switch["saved"] = sys.getswitchinterval()
+            sys.setswitchinterval(min(_switch["saved"], SWITCH_INTERVAL))
+        _switch["depth"] += 1
+    try:
+        yield from parts
+    finally:
+        with _switch_lock:
+            _switch["depth"] -= 1
+            if _switch["depth"] == 0:
+                sys.setswitchinterval(_switch["saved"])
 
 
 def matrix_from_angles(entries, *values, degrees=False, given=()):

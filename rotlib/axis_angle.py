@@ -14,8 +14,9 @@ import sys
 
 import numpy as np
 
-from ._backend import (SCALAR_TYPES, VECTOR, angles, chunks, finite_scalars, is_scalar,
-                       matrix_from_angles, real_array)
+from ._backend import (SCALAR, SCALAR_TYPES, VECTOR, angles, chunks, finite_scalars,
+                       is_scalar, real_array)
+from ._rodrigues import rotation_rows, sin_vers, workspace
 from .so3 import DEFAULT_TOL, apply_to_rotations
 from .quaternion import shepperd_row
 
@@ -64,69 +65,28 @@ def _unit(m, x, y, z):
     return x * inv, y * inv, z * inv
 
 
-def _half_angle(t):
-    """sin(θ/2), cos(θ/2) for a chunk of angles, as new arrays.
-
-    For |θ| <= π from τ = tan(θ/4) in [-1, 1]: sin(θ/2) = 2τ / (1 + τ²) and
-    cos(θ/2) = (1 - τ²) / (1 + τ²), within 2 ulps; numpy vectorises tan but not sin and cos
-    in float64, so this is about 3x faster than the two of them.
-    """
-    if not np.abs(t).max() <= math.pi:
-        return np.sin(0.5 * t), np.cos(0.5 * t)
-    tau = np.tan(0.25 * t)
-    t2 = tau * tau
-    inv = 1.0 + t2
-    np.divide(1.0, inv, out=inv)
-    tau *= inv
-    sh = np.add(tau, tau, out=tau)
-    ch = np.subtract(1.0, t2, out=t2)
-    ch *= inv
-    return sh, ch
-
-
 def _rodrigues_rows(k, t, out):
-    """R = c I + s [u]x + (1 - c) u u^T into ``out`` (n, 3, 3), u = k / |k|, chunk by chunk.
+    """R = c I + s [u]x + (1 - c) u u^T into ``out`` (n, 9), u = k / |k|, chunk by chunk.
 
-    The batch form of :func:`_rodrigues` (same half-angle formulas), arranged for few ufunc
-    passes: the normalisation is folded into the coefficients, (1 - c) / |k|² and s / |k|
-    (and skipped for axes that are unit to rounding), every entry is written straight into
-    ``out``.
+    The batch form of :func:`_rodrigues`, by :func:`rotlib._rodrigues.rotation_rows`: the
+    normalisation is folded into the coefficients, (1 - c) / |k|² and s / |k| (and skipped
+    for axes that are unit to rounding).
     """
     for part in chunks(len(t)):
-        x, y, z = k[part].T.copy()                     # contiguous rows
-        R = out[part]
-        n2 = x * x
-        n2 += y * y
-        n2 += z * z
+        theta = t[part]
+        ws = workspace(len(theta))
+        K = ws[12:15]
+        np.copyto(K, k[part].T)                        # contiguous rows
+        n2 = np.einsum("ij,ij->j", K, K, out=ws[15])
         low, high = n2.min(), n2.max()
-        sh, ch = _half_angle(t[part])
-        ch *= sh
-        b = np.add(ch, ch, out=ch)                     # s_θ = 2 sin(θ/2) cos(θ/2)
-        sh *= sh
-        a = np.add(sh, sh, out=sh)                     # vers θ = 1 - c_θ = 2 sin²(θ/2)
-        c = 1.0 - a
+        s, v, c = sin_vers(theta, ws[9:12])
+        x, y, z = K
         if not (low >= sys.float_info.min and high < math.inf):
             x, y, z = _unit(VECTOR, x, y, z)           # zero, tiny or huge axes: rescaled
         elif not (abs(low - 1.0) <= 4e-16 and abs(high - 1.0) <= 4e-16):
-            b /= np.sqrt(n2)                           # s_θ / |k| and vers θ / |k|²
-            a /= n2
-        ax, ay, az = a * x, a * y, a * z
-        np.multiply(ax, x, out=R[:, 0, 0])
-        np.multiply(ay, y, out=R[:, 1, 1])
-        np.multiply(az, z, out=R[:, 2, 2])
-        R[:, 0, 0] += c
-        R[:, 1, 1] += c
-        R[:, 2, 2] += c
-        xy, xz, yz = ax * y, ax * z, ay * z
-        x *= b
-        y *= b
-        z *= b
-        np.subtract(xy, z, out=R[:, 0, 1])
-        np.add(xy, z, out=R[:, 1, 0])
-        np.add(xz, y, out=R[:, 0, 2])
-        np.subtract(xz, y, out=R[:, 2, 0])
-        np.subtract(yz, x, out=R[:, 1, 2])
-        np.add(yz, x, out=R[:, 2, 1])
+            s /= np.sqrt(n2, out=ws[16])               # s_θ / |k| and vers θ / |k|²
+            v /= n2
+        rotation_rows(x, y, z, s, v, c, out[part], ws)
     return out
 
 
@@ -177,8 +137,10 @@ def axis_angle_to_matrix(k, theta, degrees=False):
         theta = math.radians(theta) if is_scalar(theta) else np.deg2rad(theta)
     axis = _axis_components(k)
     if type(axis) is tuple:
-        if is_scalar(theta):
-            return matrix_from_angles(_rodrigues, theta, given=axis)
+        if is_scalar(theta):                           # one rotation: math floats only
+            if not finite_scalars((theta,), "angles"):
+                raise ValueError(f"angle must be finite, got {theta}")
+            return np.array(_rodrigues(SCALAR, theta, *axis)).reshape(3, 3)
         axis = np.array(axis)
     t = np.asarray(angles(theta)[2][0], dtype=float)
     shape = axis.shape[:-1]
@@ -191,7 +153,7 @@ def axis_angle_to_matrix(k, theta, degrees=False):
         axis, t = np.broadcast_to(axis, shape + (3,)), np.broadcast_to(t, shape)
     out = np.empty(shape + (3, 3))
     with np.errstate(over="ignore"):                   # a huge axis: _unit rescales it
-        _rodrigues_rows(axis.reshape(-1, 3), t.reshape(-1), out.reshape(-1, 3, 3))
+        _rodrigues_rows(axis.reshape(-1, 3), t.reshape(-1), out.reshape(-1, 9))
     return out
 
 

@@ -16,7 +16,8 @@ import math
 
 import numpy as np
 
-from ._backend import SCALAR, VECTOR, chunks, finite_scalars, real_array
+from ._backend import SCALAR, VECTOR, chunks, finite_scalars, is_scalar, real_array
+from ._rodrigues import rotation_rows, sin_vers, workspace
 from .so3 import DEFAULT_TOL, apply_to_rotations
 
 
@@ -93,14 +94,19 @@ def quaternion_to_matrix(q):
     flat = q.reshape(-1, 4)
     out = np.empty((flat.shape[0], 9))
     for part in chunks(flat.shape[0]):
-        c = flat[part].T.copy()                          # (4, n): contiguous rows
-        n2 = np.einsum("ij,ij->j", c, c)
+        chunk = flat[part]
+        ws = workspace(len(chunk))
+        c = ws[12:16]
+        np.copyto(c, chunk.T)                       # (4, n): contiguous rows
+        n2 = np.einsum("ij,ij->j", c, c, out=ws[16])
         if not (n2.min() > 1e-300 and n2.max() < 1e300):   # zero, or squares out of range
             c = _rescaled(c, S, part.start)
             n2 = np.einsum("ij,ij->j", c, c)
-        s = np.divide(2.0, n2, out=n2)
-        for i, e in enumerate(_q_entries(c[0], c[1], c[2], c[3], s)):
-            out[part, i] = e
+        b = np.divide(2.0, n2, out=n2)                   # R = c I + a [v]x + b v v^T with
+        a = np.multiply(c[0], b, out=ws[17])             # a = 2w/|q|², b = 2/|q|²,
+        cc = np.multiply(a, c[0], out=ws[18])            # c = 2w²/|q|² - 1
+        cc -= 1.0
+        rotation_rows(c[1], c[2], c[3], a, b, cc, out[part], ws)
     return out.reshape(S + (3, 3))
 
 
@@ -307,12 +313,27 @@ def rotvec_to_matrix(w):
     S = w.shape[:-1]
     flat = w.reshape(-1, 3)
     out = np.empty((flat.shape[0], 9))
-    for part in chunks(flat.shape[0]):
-        x, y, z = flat[part].T.copy()                       # contiguous rows
-        with np.errstate(over="ignore"):                  # huge vectors: recomputed by hypot
-            c, r = _half_sinc(VECTOR, x, y, z)
-        for i, e in enumerate(_q_entries(c, r * x, r * y, r * z, 2.0)):
-            out[part, i] = e
+    with np.errstate(over="ignore"):                      # huge vectors: recomputed by hypot
+        for part in chunks(flat.shape[0]):
+            chunk = flat[part]
+            ws = workspace(len(chunk))
+            K = ws[12:15]
+            np.copyto(K, chunk.T)                    # contiguous rows
+            n2 = np.einsum("ij,ij->j", K, K, out=ws[15])  # θ²
+            theta = np.sqrt(n2, out=ws[16])
+            if not theta.max() < 1e150:                   # squares overflowed: the long way
+                theta = np.hypot(np.hypot(K[0], K[1]), K[2])
+                n2 = theta * theta
+            s, v, c = sin_vers(theta, ws[9:12])
+            if theta.min() > 0:                           # R = c I + (s/θ) [w]x + (v/θ²) w w^T
+                s /= theta
+                v /= n2
+            else:                                         # the limits at θ = 0: 1 and 1/2
+                zero = theta == 0
+                np.divide(s, theta, out=s, where=~zero)
+                np.divide(v, n2, out=v, where=~zero)
+                s[zero], v[zero] = 1.0, 0.5
+            rotation_rows(K[0], K[1], K[2], s, v, c, out[part], ws)
     return out.reshape(S + (3, 3))
 
 
@@ -385,13 +406,21 @@ def slerp(R0, R1, t):
     >>> rl.slerp(np.eye(3), rl.rotz(1.0), [0, 0.5, 1]).shape
     (3, 3, 3)
     """
-    t = real_array(t, "t")[0]
-    bad = ~((t >= 0) & (t <= 1))
-    if bad.any():
-        raise ValueError(f"t must be in [0, 1], got {t[bad].flat[0]} "
-                         f"({int(bad.sum())} of {t.size} outside)")
+    if is_scalar(t):                                       # one fraction: no array work
+        if not 0.0 <= t <= 1.0:
+            raise ValueError(f"t must be in [0, 1], got {t}")
+    else:
+        t = real_array(t, "t")[0]
+        bad = ~((t >= 0) & (t <= 1))
+        if bad.any():
+            raise ValueError(f"t must be in [0, 1], got {t[bad].flat[0]} "
+                             f"({int(bad.sum())} of {t.size} outside)")
+        t = t[..., None]
     R0 = real_array(R0, "R0")[0]
+    apply_to_rotations(R0, _nothing, DEFAULT_TOL)          # R0 itself (R0^T R1 may pass)
     delta = matrix_to_rotvec(np.swapaxes(R0, -1, -2) @ real_array(R1, "R1")[0])
-    matrix_to_rotvec(R0)                                   # checks R0 itself (R0^T R1 may pass)
-    step = rotvec_to_matrix(t[..., None] * delta)
-    return R0 @ step
+    return R0 @ rotvec_to_matrix(t * delta)
+
+
+def _nothing(r, m):
+    return ()

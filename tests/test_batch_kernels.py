@@ -1,0 +1,146 @@
+"""The shared batch machinery: the Rodrigues kernel of rotlib._rodrigues (axis-angle, rotation
+vectors, quaternions), its per-thread scratch, and the switch interval beside busy threads."""
+import math
+import sys
+import threading
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import rotlib as rl
+from rotlib import _backend, _rodrigues
+from strategies import ref_axis_angle, unit_vectors
+
+pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
+
+wide_angles = st.floats(-200 * math.pi, 200 * math.pi)
+
+
+def one_by_one(f, *args):
+    return np.array([f(*a) for a in zip(*args)])
+
+
+@settings(max_examples=60)
+@given(k=st.lists(unit_vectors(), min_size=1, max_size=40),
+       theta=st.lists(wide_angles, min_size=40, max_size=40))
+def test_axis_angle_batch_matches_the_single_path_beyond_pi(k, theta):
+    """Angles of many turns are reduced to [-π, π] before tan(θ/2); the result is the
+    single (math.sin/cos) path's to ~1e-14, and the reference Rodrigues matrix's."""
+    k = np.array(k * (40 // len(k) + 1))[:40]
+    theta = np.array(theta)
+    batch = rl.axis_angle_to_matrix(k, theta)
+    single = one_by_one(rl.axis_angle_to_matrix, list(k), theta.tolist())
+    np.testing.assert_allclose(batch, single, rtol=0, atol=2e-14)
+    np.testing.assert_allclose(batch, ref_axis_angle(k, theta), rtol=0, atol=2e-14)
+
+
+def test_angles_of_a_million_turns_use_sin_and_cos():
+    theta = np.array([0.3, 2e7 * math.pi + 0.3, -1e300])
+    k = np.array([[0.0, 0.0, 1.0]] * 3)
+    got = rl.axis_angle_to_matrix(k, theta)
+    for R, t in zip(got, theta):
+        np.testing.assert_allclose(R, rl.rotz(float(t)), rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("theta", [math.pi, -math.pi, math.nextafter(math.pi, 0), 1e-300, 0.0,
+                                   5e-9, math.pi / 2])
+def test_half_angle_tangent_at_the_edges(theta):
+    """tan(θ/2) is 1.6e16 at θ = π in floats: s_θ and v_θ stay right (no 0/0, no inf)."""
+    k = np.array([[0.6, 0.0, 0.8]] * 2)
+    got = rl.axis_angle_to_matrix(k, np.array([theta, -theta]))
+    for R, t in zip(got, (theta, -theta)):
+        np.testing.assert_allclose(R, ref_axis_angle(k[0], t), rtol=0, atol=4e-16)
+        assert np.isfinite(R).all()
+
+
+@settings(max_examples=60)
+@given(w=st.lists(st.tuples(*[st.floats(-30, 30)] * 3), min_size=1, max_size=30))
+def test_rotvec_batch_matches_the_single_path(w):
+    w = np.array(w)
+    np.testing.assert_allclose(rl.rotvec_to_matrix(w), one_by_one(rl.rotvec_to_matrix, list(w)),
+                               rtol=0, atol=3e-14)
+
+
+@settings(max_examples=60)
+@given(q=st.lists(st.tuples(*[st.floats(-1e3, 1e3)] * 4).filter(
+    lambda q: sum(c * c for c in q) > 1e-6), min_size=1, max_size=30))
+def test_quaternion_batch_matches_the_single_path(q):
+    q = np.array(q)
+    np.testing.assert_allclose(rl.quaternion_to_matrix(q),
+                               one_by_one(rl.quaternion_to_matrix, list(q)), rtol=0, atol=2e-15)
+
+
+def test_zero_rotation_vectors_in_a_batch_are_the_identity():
+    w = np.array([[0.0, 0.0, 0.0], [1e-200, 0.0, 0.0], [0.0, 0.3, 0.0]])
+    got = rl.rotvec_to_matrix(w)
+    np.testing.assert_array_equal(got[0], np.eye(3))
+    np.testing.assert_allclose(got[1], np.eye(3), rtol=0, atol=1e-199)
+    np.testing.assert_allclose(got[2], rl.roty(0.3), rtol=0, atol=1e-16)
+
+
+def test_scratch_is_per_thread():
+    """Threads computing batches at the same time (each with its own scratch rows) get
+    their own answers."""
+    rng = np.random.default_rng(5)
+    jobs = [(rng.normal(size=(3000, 3)), rng.uniform(-9, 9, 3000)) for _ in range(4)]
+    expected = [rl.axis_angle_to_matrix(k, t) for k, t in jobs]
+    got = [None] * len(jobs)
+
+    def work(i):
+        for _ in range(20):
+            got[i] = rl.axis_angle_to_matrix(*jobs[i])
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(len(jobs))]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    for g, e in zip(got, expected):
+        np.testing.assert_array_equal(g, e)
+    assert _rodrigues.workspace(10).shape == (_rodrigues.ROWS, 10)
+    assert _rodrigues.workspace(_backend.CHUNK + 1).base is None   # big chunks: fresh
+
+
+def test_switch_interval_is_lowered_only_beside_other_threads_and_restored():
+    before = sys.getswitchinterval()
+    seen = []
+    R = rl.rotvec_to_matrix(np.random.default_rng(1).normal(size=(20_000, 3)))
+
+    def spy(r, m):
+        seen.append(sys.getswitchinterval())
+        return (r[0],)
+
+    from rotlib.so3 import apply_to_rotations
+    apply_to_rotations(R, spy)                      # alone: untouched
+    assert set(seen) == {before}
+    stop = threading.Event()
+    other = threading.Thread(target=stop.wait)
+    other.start()
+    try:
+        seen.clear()
+        apply_to_rotations(R, spy)
+        assert seen and all(v == pytest.approx(min(before, _backend.SWITCH_INTERVAL)) for v in seen)
+        assert sys.getswitchinterval() == before     # restored after the batch
+        seen.clear()
+        bad = R.copy()
+        bad[-1] *= 2                                 # the last chunk is refused mid-batch
+        with pytest.raises(rl.NotARotationError):
+            apply_to_rotations(bad, spy)
+        assert sys.getswitchinterval() == before     # and after an error too
+    finally:
+        stop.set()
+        other.join()
+
+
+def test_slerp_of_one_fraction_validates_it():
+    with pytest.raises(ValueError, match="t must be in"):
+        rl.slerp(np.eye(3), rl.rotz(1.0), float("nan"))
+    with pytest.raises(ValueError, match="t must be in"):
+        rl.slerp(np.eye(3), rl.rotz(1.0), -0.1)
+    with pytest.raises(rl.InputTypeError):
+        rl.slerp(np.eye(3), rl.rotz(1.0), True)
+    with pytest.raises(rl.NotARotationError):
+        rl.slerp(2 * np.eye(3), np.eye(3), 0.5)
+    np.testing.assert_allclose(rl.slerp(np.eye(3), rl.rotz(1.0), 1), rl.rotz(1.0), atol=1e-15)
