@@ -1,8 +1,9 @@
 """The course's two commands: ``python3 run.py lab`` opens it, ``python3 run.py test`` tests it.
 
 Both first make sure ``.venv/`` holds exactly what ``environment.txt`` pins: the environment is
-created and installed on the first run, and again only when ``environment.txt`` or
-``pyproject.toml`` changed since the last successful install (their hash is kept in
+created and installed on the first run, and again only when ``environment.txt``,
+``pyproject.toml``, ``setup.py`` or rotlib's C loop changed since the last successful install
+(their hash is kept in
 ``.venv/environment.sha256``). A relaunch therefore starts JupyterLab in seconds instead of
 re-running pip. Everything after the command word is passed on, to ``jupyter lab`` or to
 ``pytest`` (``python3 run.py test tests/test_basic.py -n 0``).
@@ -19,7 +20,7 @@ ROOT = pathlib.Path(__file__).resolve().parent
 VENV = ROOT / ".venv"
 STAMP = "environment.sha256"  # in the environment folder
 # what the installed environment is made of: the pins, and rotlib's own metadata (``-e .``)
-ENVIRONMENT_FILES = ("environment.txt", "pyproject.toml")
+ENVIRONMENT_FILES = ("environment.txt", "pyproject.toml", "setup.py", "rotlib/_kernel.c")
 FIRST_LESSON = "notebooks/01_fixed_vs_current_frame.ipynb"
 # JupyterLab's address of lesson 1 with its file browser at the course folder. It holds a query,
 # which Jupyter's printed "copy and paste this URL" lines would break by appending "?token=";

@@ -3,19 +3,30 @@
 Rodrigues' formula (the text's R_{k,θ} for a unit k: c = c_θ, a = s_θ, b = v_θ = 1 - c_θ), the
 exponential of a rotation vector w (k = w, a = s_θ / θ, b = v_θ / θ²) and the matrix of a
 quaternion (w, v) (k = v, a = 2w / |q|², b = 2 / |q|², c = 2w² / |q|² - 1) are this one
-formula with different coefficients, so one kernel evaluates them all: 21 elementwise passes
-over contiguous rows (k and the coefficients), each entry written straight into the output.
+formula with different coefficients, so one kernel evaluates them all: a compiled loop
+(``rotlib/_kernel.c``, optional) or 21 numpy passes over contiguous rows, each entry written
+straight into the output; the coefficients are computed with numpy either way.
 
 The angle enters through t = tan(θ/2) (numpy vectorises tan, not sin and cos, in float64):
 with g = 2 / (1 + t²), s_θ = t g and v_θ = t² g, both without cancellation for small θ
 (v_θ = 1 - c_θ would lose its digits) and finite at θ = π (tan(π/2) is 1.6e16 in floats).
 """
 import math
+import os
 import threading
 
 import numpy as np
 
 from ._backend import CHUNK
+
+try:                               # ROTLIB_NO_C=1: the numpy version, to compare or rehearse
+    from ._kernel import rotation_rows as _compiled
+except ImportError:                # built without a C compiler
+    _compiled = None
+if os.environ.get("ROTLIB_NO_C"):
+    _compiled = None
+#: whether the compiled loop of rotlib/_kernel.c is in use
+COMPILED = _compiled is not None
 
 #: Cody-Waite split of 2π = C1 + C2 + C3: C1 has 8 significant bits (j C1 is exact for
 #: |j| < 2^44), C2 = fl(2π) - C1 exactly, C3 = 2π - fl(2π), so j turns come off with an
@@ -50,8 +61,19 @@ def workspace(n):
 def rotation_rows(x, y, z, a, b, c, out, W):
     """Write R = c I + a [k]_x + b k k^T into ``out`` (n, 9), k = (x, y, z) rows (n,).
 
-    ``a``, ``b``, ``c`` are rows (n,); ``W`` is scratch (9, n) (rows 0-8 of a workspace).
+    ``a``, ``b``, ``c`` are contiguous rows (n,); ``W`` is scratch (9, n) (rows 0-8 of a
+    workspace). Evaluated by the compiled loop of ``rotlib/_kernel.c`` where it was built
+    (one pass, the GIL released once), else by :func:`rotation_rows_numpy`: the same
+    arithmetic in the same order, so the same bits either way.
     """
+    if _compiled is not None:
+        _compiled(x, y, z, a, b, c, out)
+    else:
+        rotation_rows_numpy(x, y, z, a, b, c, out, W)
+
+
+def rotation_rows_numpy(x, y, z, a, b, c, out, W):
+    """:func:`rotation_rows` in 21 numpy passes, each entry written straight into ``out``."""
     bx, by, bz = (np.multiply(b, v, out=W[i]) for i, v in enumerate((x, y, z)))
     for i, (bv, v) in enumerate(((bx, x), (by, y), (bz, z))):
         np.add(np.multiply(bv, v, out=W[3]), c, out=out[:, 4 * i])   # r_ii = c + b k_i²

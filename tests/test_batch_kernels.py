@@ -144,3 +144,44 @@ def test_slerp_of_one_fraction_validates_it():
     with pytest.raises(rl.NotARotationError):
         rl.slerp(2 * np.eye(3), np.eye(3), 0.5)
     np.testing.assert_allclose(rl.slerp(np.eye(3), rl.rotz(1.0), 1), rl.rotz(1.0), atol=1e-15)
+
+
+@pytest.mark.skipif(not _rodrigues.COMPILED, reason="rotlib/_kernel.c was not built here")
+@settings(max_examples=50)
+@given(n=st.integers(0, 300), seed=st.integers(0, 2**32 - 1),
+       scale=st.sampled_from([1.0, 1e-300, 1e150, 1e300]))
+def test_compiled_loop_gives_the_bits_of_the_numpy_passes(n, seed, scale):
+    """rotlib/_kernel.c and rotation_rows_numpy: the same arithmetic in the same order."""
+    rng = np.random.default_rng(seed)
+    x, y, z, a, b, c = rng.normal(size=(6, n)) * scale
+    compiled, numpy_ = np.empty((n, 9)), np.empty((n, 9))
+    with np.errstate(all="ignore"):
+        _rodrigues._compiled(x, y, z, a, b, c, compiled)
+        _rodrigues.rotation_rows_numpy(x, y, z, a, b, c, numpy_, _rodrigues.workspace(n))
+    np.testing.assert_array_equal(compiled, numpy_)
+
+
+@pytest.mark.skipif(not _rodrigues.COMPILED, reason="rotlib/_kernel.c was not built here")
+def test_compiled_loop_refuses_mismatched_buffers():
+    x = np.zeros(4)
+    with pytest.raises(ValueError, match="six buffers"):
+        _rodrigues._compiled(x, x, x, x, x, x, np.empty((3, 9)))
+    with pytest.raises(TypeError):
+        _rodrigues._compiled(x, x, x, x, x, x, np.empty((4, 9))[:, ::2])   # not contiguous
+
+
+def test_without_the_compiled_loop_the_answers_are_the_same():
+    """ROTLIB_NO_C=1 (a machine without a C compiler) gives the same matrices."""
+    import subprocess
+    code = ("import numpy as np, rotlib as rl, rotlib._rodrigues as r\n"
+            "rng = np.random.default_rng(7)\n"
+            "k, t, q, w = (rng.normal(size=(5000, 3)), rng.uniform(-20, 20, 5000),\n"
+            "              rng.normal(size=(5000, 4)), rng.normal(size=(5000, 3)))\n"
+            "out = np.stack([rl.axis_angle_to_matrix(k, t), rl.quaternion_to_matrix(q),\n"
+            "                rl.rotvec_to_matrix(w)])\n"
+            "import sys; sys.stdout.buffer.write(bytes([r.COMPILED]) + out.tobytes())\n")
+    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, check=True,
+                           env={**__import__("os").environ, **extra}).stdout
+            for extra in ({}, {"ROTLIB_NO_C": "1"})]
+    assert runs[1][0] == 0                              # the numpy passes were used
+    assert runs[0][1:] == runs[1][1:]                   # and gave the same bits

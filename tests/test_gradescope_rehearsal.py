@@ -21,8 +21,8 @@ def fake_root(tmp_path, set_name, visibility):
     source.mkdir(parents=True)
     for name in ("rotlib", "exercises"):
         shutil.copytree(PROJECT / name, source / name,
-                        ignore=shutil.ignore_patterns("__pycache__", ".ipynb_checkpoints"))
-    for name in ("environment.txt", "pyproject.toml"):
+                        ignore=shutil.ignore_patterns("__pycache__", ".ipynb_checkpoints", "*.so"))
+    for name in ("environment.txt", "pyproject.toml", "setup.py"):
         shutil.copyfile(PROJECT / name, source / name)
     for name in ("setup.sh", "run_autograder"):
         shutil.copyfile(GRADESCOPE / name, source / name)

@@ -58,6 +58,7 @@ def test_lab_command_allows_root_only_as_root(monkeypatch, uid, allowed):
 
 def fake_course(tmp_path):
     for name in run.ENVIRONMENT_FILES:
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
         (tmp_path / name).write_text(f"{name} v1\n")
     venv = tmp_path / ".venv"
     run.venv_python(venv).parent.mkdir(parents=True)

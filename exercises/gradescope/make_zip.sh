@@ -5,7 +5,7 @@
 # after_published. SECRET_FILE: the class secret of a set with per-student numbers (the zip
 # is the teacher's upload, never shown to students; Gradescope's submission metadata names
 # the student whose numbers are drawn).
-# The zip holds rotlib, environment.txt, pyproject.toml and this set's source and release only (no
+# The zip holds rotlib, environment.txt, pyproject.toml, setup.py and this set's source and release only (no
 # other set's solutions, no per-student copies) and,
 # at its top level, Gradescope's setup.sh and run_autograder.
 set -euo pipefail
@@ -20,7 +20,7 @@ stage="$(mktemp -d)"
 trap 'rm -rf "$stage"' EXIT
 # only this set: no other set's solutions, no per-student copies, nothing uncommitted of others
 mkdir -p "$stage/exercises/source" "$stage/exercises/release" "$stage/exercises/gradescope"
-cp -r "$root/rotlib" "$root/environment.txt" "$root/pyproject.toml" "$stage/"
+cp -r "$root/rotlib" "$root/environment.txt" "$root/pyproject.toml" "$root/setup.py" "$stage/"
 cp "$root/exercises/source/$set_name.ipynb" "$stage/exercises/source/"
 cp "$root/exercises/release/$set_name.ipynb" "$stage/exercises/release/" 2>/dev/null || true
 cp "$root/exercises/gradescope/"* "$stage/exercises/gradescope/"
@@ -30,5 +30,7 @@ echo "$set_name" > "$stage/SET"
 echo "$visibility" > "$stage/VISIBILITY"
 if [ -n "$secret" ]; then cp "$secret" "$stage/SECRET"; fi
 out="$PWD/autograder-$set_name.zip"
-(cd "$stage" && find . -name __pycache__ -prune -exec rm -rf {} + && zip -qr "$out" .)
+# no compiled files of this machine: setup.sh builds rotlib's C loop there (or goes without)
+(cd "$stage" && find . -name __pycache__ -prune -exec rm -rf {} + && find . -name '*.so' -delete \
+  && zip -qr "$out" .)
 echo "wrote autograder-$set_name.zip"
