@@ -20,11 +20,12 @@ import numpy as np
 from ._backend import CHUNK
 
 try:                               # ROTLIB_NO_C=1: the numpy version, to compare or rehearse
+    from ._kernel import axis_angle_rows as compiled_axis_angle
     from ._kernel import rotation_rows as _compiled
 except ImportError:                # built without a C compiler
-    _compiled = None
+    _compiled = compiled_axis_angle = None
 if os.environ.get("ROTLIB_NO_C"):
-    _compiled = None
+    _compiled = compiled_axis_angle = None
 #: whether the compiled loop of rotlib/_kernel.c is in use
 COMPILED = _compiled is not None
 
@@ -105,10 +106,12 @@ def half_angle_tan(theta, out):
     return np.tan(out, out=out)
 
 
-def sin_vers(theta, W):
-    """(s_θ, v_θ = 1 - c_θ, c_θ) of a row of angles, in rows 0-2 of the scratch ``W``."""
+def sin_vers(theta, W, t=None):
+    """(s_θ, v_θ = 1 - c_θ, c_θ) of a row of angles, in rows 0-2 of the scratch ``W``
+    (``t``: tan(θ/2) already in ``W[0]``, from :func:`half_angle_tan`)."""
     s, v, c = W[0], W[1], W[2]
-    t = half_angle_tan(theta, s)
+    if t is None:
+        t = half_angle_tan(theta, s)
     if t is None:                                       # huge angles: exact reduction
         np.sin(np.multiply(theta, 0.5, out=c), out=s)   # sin θ/2
         np.multiply(s, s, out=v)

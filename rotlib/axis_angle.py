@@ -16,7 +16,8 @@ import numpy as np
 
 from ._backend import (SCALAR, SCALAR_TYPES, VECTOR, angles, chunks, finite_scalars,
                        is_scalar, real_array)
-from ._rodrigues import rotation_rows, sin_vers, workspace
+from ._rodrigues import (compiled_axis_angle, half_angle_tan, rotation_rows, sin_vers,
+                         workspace)
 from .so3 import DEFAULT_TOL, apply_to_rotations
 from .quaternion import shepperd_row
 
@@ -68,18 +69,24 @@ def _unit(m, x, y, z):
 def _rodrigues_rows(k, t, out):
     """R = c I + s [u]x + (1 - c) u u^T into ``out`` (n, 9), u = k / |k|, chunk by chunk.
 
-    The batch form of :func:`_rodrigues`, by :func:`rotlib._rodrigues.rotation_rows`: the
-    normalisation is folded into the coefficients, (1 - c) / |k|² and s / |k| (and skipped
-    for axes that are unit to rounding).
+    The batch form of :func:`_rodrigues`: one compiled loop from tan(θ/2) where rotlib's C
+    kernel was built (``axis_angle_rows`` of ``rotlib/_kernel.c``), else numpy and
+    :func:`rotlib._rodrigues.rotation_rows`, the normalisation folded into the coefficients,
+    (1 - c) / |k|² and s / |k| (and skipped for axes that are unit to rounding). Zero, tiny
+    or huge axes, and angles of over a million turns, always take the numpy route.
     """
     for part in chunks(len(t)):
         theta = t[part]
         ws = workspace(len(theta))
         K = ws[12:15]
         np.copyto(K, k[part].T)                        # contiguous rows
+        tan_half = half_angle_tan(theta, ws[9])        # None: sin and cos (huge angles)
+        if (compiled_axis_angle is not None and tan_half is not None
+                and compiled_axis_angle(K[0], K[1], K[2], tan_half, out[part])):
+            continue                                   # one loop did it all
         n2 = np.einsum("ij,ij->j", K, K, out=ws[15])
         low, high = n2.min(), n2.max()
-        s, v, c = sin_vers(theta, ws[9:12])
+        s, v, c = sin_vers(theta, ws[9:12], tan_half)
         x, y, z = K
         if not (low >= sys.float_info.min and high < math.inf):
             x, y, z = _unit(VECTOR, x, y, z)           # zero, tiny or huge axes: rescaled

@@ -164,7 +164,7 @@ def test_compiled_loop_gives_the_bits_of_the_numpy_passes(n, seed, scale):
 @pytest.mark.skipif(not _rodrigues.COMPILED, reason="rotlib/_kernel.c was not built here")
 def test_compiled_loop_refuses_mismatched_buffers():
     x = np.zeros(4)
-    with pytest.raises(ValueError, match="six buffers"):
+    with pytest.raises(ValueError, match="6 buffers"):
         _rodrigues._compiled(x, x, x, x, x, x, np.empty((3, 9)))
     with pytest.raises(TypeError):
         _rodrigues._compiled(x, x, x, x, x, x, np.empty((4, 9))[:, ::2])   # not contiguous
@@ -177,11 +177,39 @@ def test_without_the_compiled_loop_the_answers_are_the_same():
             "rng = np.random.default_rng(7)\n"
             "k, t, q, w = (rng.normal(size=(5000, 3)), rng.uniform(-20, 20, 5000),\n"
             "              rng.normal(size=(5000, 4)), rng.normal(size=(5000, 3)))\n"
-            "out = np.stack([rl.axis_angle_to_matrix(k, t), rl.quaternion_to_matrix(q),\n"
-            "                rl.rotvec_to_matrix(w)])\n"
+            "out = np.stack([rl.quaternion_to_matrix(q), rl.rotvec_to_matrix(w),\n"
+            "                rl.axis_angle_to_matrix(k, t)])\n"
             "import sys; sys.stdout.buffer.write(bytes([r.COMPILED]) + out.tobytes())\n")
     runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, check=True,
                            env={**__import__("os").environ, **extra}).stdout
             for extra in ({}, {"ROTLIB_NO_C": "1"})]
     assert runs[1][0] == 0                              # the numpy passes were used
-    assert runs[0][1:] == runs[1][1:]                   # and gave the same bits
+    with_c, without = (np.frombuffer(r[1:]).reshape(3, 5000, 3, 3) for r in runs)
+    np.testing.assert_array_equal(with_c[:2], without[:2])   # the same bits
+    np.testing.assert_allclose(with_c[2], without[2], rtol=0, atol=1e-15)   # axis_angle_rows
+
+
+@pytest.mark.skipif(not _rodrigues.COMPILED, reason="rotlib/_kernel.c was not built here")
+@settings(max_examples=50)
+@given(n=st.integers(1, 300), seed=st.integers(0, 2**32 - 1),
+       scale=st.sampled_from([1.0, 1e-150, 1e-160, 1e150, 1e160, 0.0]))
+def test_compiled_axis_angle_agrees_with_the_numpy_route(n, seed, scale):
+    """axis_angle_rows normalises each axis in the loop; axes whose squares leave the normal
+    range (|k| < 1.5e-154 or > 1.3e154, zero) make it return False for the numpy route."""
+    rng = np.random.default_rng(seed)
+    k, theta = rng.normal(size=(n, 3)) * scale, rng.uniform(-math.pi, math.pi, n)
+    K = np.ascontiguousarray(k.T)
+    t = np.tan(0.5 * theta)
+    out = np.empty((n, 9))
+    done = _rodrigues.compiled_axis_angle(K[0], K[1], K[2], t, out)
+    with np.errstate(over="ignore", under="ignore"):
+        n2 = (k * k).sum(axis=1)
+    assert done == bool(((n2 >= sys.float_info.min) & (n2 < math.inf)).all())
+    if not scale:
+        return
+    unit = k / np.abs(k).max(axis=1, keepdims=True)          # a reference without underflow
+    if done:
+        np.testing.assert_allclose(out.reshape(n, 3, 3), ref_axis_angle(unit, theta), rtol=0,
+                                   atol=2e-15)
+    np.testing.assert_allclose(rl.axis_angle_to_matrix(k, theta), ref_axis_angle(unit, theta),
+                               rtol=0, atol=2e-15)
