@@ -7,6 +7,7 @@
  *
  *     rotation_rows(x, y, z, a, b, c, out)
  *     axis_angle_rows(x, y, z, t, out)       -> bool
+ *     orthonormality(r, err, det)            (the check of every function taking a matrix)
  *
  * Inputs: contiguous float64 buffers of n values; out: a contiguous, writable float64
  * buffer of 9 n values (n row-major 3x3 matrices). axis_angle_rows also computes the
@@ -108,12 +109,62 @@ axis_angle_rows(PyObject *self, PyObject *args)
     return PyBool_FromLong(i == n);
 }
 
+static inline double
+max_nan(double a, double b)  /* numpy.maximum: NaN wins */
+{
+    return (a > b || a != a) ? a : b;
+}
+
+/* err = max |R^T R - I| and det R of n matrices given as the rows r (9 n: r11 of every
+ * matrix, then r12, ...), in the order of rotlib.so3._orthonormality. */
+static PyObject *
+orthonormality(PyObject *self, PyObject *args)
+{
+    Py_buffer r, err, det;
+    if (!PyArg_ParseTuple(args, "y*w*w*", &r, &err, &det))
+        return NULL;
+    Py_ssize_t n = err.len / (Py_ssize_t)sizeof(double);
+    if (det.len != err.len || r.len != 9 * err.len) {
+        PyBuffer_Release(&r);
+        PyBuffer_Release(&err);
+        PyBuffer_Release(&det);
+        PyErr_SetString(PyExc_ValueError, "rotlib._kernel.orthonormality: a buffer of 9 n "
+                        "float64 and two of n expected");
+        return NULL;
+    }
+    const double *e = r.buf;
+    double *out_err = err.buf, *out_det = det.buf;
+    Py_BEGIN_ALLOW_THREADS
+    for (Py_ssize_t i = 0; i < n; i++) {
+        double r11 = e[i], r12 = e[n + i], r13 = e[2 * n + i];
+        double r21 = e[3 * n + i], r22 = e[4 * n + i], r23 = e[5 * n + i];
+        double r31 = e[6 * n + i], r32 = e[7 * n + i], r33 = e[8 * n + i];
+        double m = fabs(r11 * r11 + r21 * r21 + r31 * r31 - 1.0);
+        m = max_nan(m, fabs(r12 * r12 + r22 * r22 + r32 * r32 - 1.0));
+        m = max_nan(m, fabs(r13 * r13 + r23 * r23 + r33 * r33 - 1.0));
+        m = max_nan(m, fabs(r11 * r12 + r21 * r22 + r31 * r32));
+        m = max_nan(m, fabs(r11 * r13 + r21 * r23 + r31 * r33));
+        m = max_nan(m, fabs(r12 * r13 + r22 * r23 + r32 * r33));
+        out_err[i] = m;
+        out_det[i] = (r11 * (r22 * r33 - r23 * r32) - r12 * (r21 * r33 - r23 * r31)
+                      + r13 * (r21 * r32 - r22 * r31));
+    }
+    Py_END_ALLOW_THREADS
+    PyBuffer_Release(&r);
+    PyBuffer_Release(&err);
+    PyBuffer_Release(&det);
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef methods[] = {
     {"rotation_rows", rotation_rows, METH_VARARGS,
      "rotation_rows(x, y, z, a, b, c, out): R = c I + a [k]x + b k k^T into out (n, 9)."},
     {"axis_angle_rows", axis_angle_rows, METH_VARARGS,
      "axis_angle_rows(x, y, z, t, out): R_{k,theta} with t = tan(theta/2) into out (n, 9);"
      " False if an axis needs rescaling."},
+    {"orthonormality", orthonormality, METH_VARARGS,
+     "orthonormality(r, err, det): max |R^T R - I| and det R of the matrices whose entries"
+     " are the rows of r (9, n)."},
     {NULL, NULL, 0, NULL},
 };
 

@@ -12,22 +12,15 @@ with g = 2 / (1 + t²), s_θ = t g and v_θ = t² g, both without cancellation f
 (v_θ = 1 - c_θ would lose its digits) and finite at θ = π (tan(π/2) is 1.6e16 in floats).
 """
 import math
-import os
 import threading
 
 import numpy as np
 
 from ._backend import CHUNK
 
-try:                               # ROTLIB_NO_C=1: the numpy version, to compare or rehearse
-    from ._kernel import axis_angle_rows as compiled_axis_angle
-    from ._kernel import rotation_rows as _compiled
-except ImportError:                # built without a C compiler
-    _compiled = compiled_axis_angle = None
-if os.environ.get("ROTLIB_NO_C"):
-    _compiled = compiled_axis_angle = None
-#: whether the compiled loop of rotlib/_kernel.c is in use
-COMPILED = _compiled is not None
+from ._compiled import COMPILED
+from ._compiled import axis_angle_rows as compiled_axis_angle
+from ._compiled import rotation_rows as _compiled
 
 #: Cody-Waite split of 2π = C1 + C2 + C3: C1 has 8 significant bits (j C1 is exact for
 #: |j| < 2^44), C2 = fl(2π) - C1 exactly, C3 = 2π - fl(2π), so j turns come off with an

@@ -77,6 +77,8 @@ def _rodrigues_rows(k, t, out):
     """
     for part in chunks(len(t)):
         theta = t[part]
+        if not len(theta):                             # an empty batch
+            continue
         ws = workspace(len(theta))
         K = ws[12:15]
         np.copyto(K, k[part].T)                        # contiguous rows

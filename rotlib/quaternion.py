@@ -95,6 +95,8 @@ def quaternion_to_matrix(q):
     out = np.empty((flat.shape[0], 9))
     for part in chunks(flat.shape[0]):
         chunk = flat[part]
+        if not len(chunk):                               # an empty batch
+            continue
         ws = workspace(len(chunk))
         c = ws[12:16]
         np.copyto(c, chunk.T)                       # (4, n): contiguous rows
@@ -316,6 +318,8 @@ def rotvec_to_matrix(w):
     with np.errstate(over="ignore"):                      # huge vectors: recomputed by hypot
         for part in chunks(flat.shape[0]):
             chunk = flat[part]
+            if not len(chunk):                            # an empty batch
+                continue
             ws = workspace(len(chunk))
             K = ws[12:15]
             np.copyto(K, chunk.T)                    # contiguous rows

@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 
+from . import _compiled as compiled
 from ._backend import SCALAR, VECTOR, InputTypeError, chunks, precision_hint, real_array
 
 #: Default tolerance on ``max |R^T R - I|``: loose enough for matrices a notebook computes
@@ -52,6 +53,17 @@ def _orthonormality(r, m):
                 m.abs(r12 * r13 + r22 * r23 + r32 * r33))
     det = (r11 * (r22 * r33 - r23 * r32) - r12 * (r21 * r33 - r23 * r31)
            + r13 * (r21 * r32 - r22 * r31))
+    return err, det
+
+
+def _orthonormality_batch(r):
+    """:func:`_orthonormality` of the matrices whose entries are the rows of r (9, n): one
+    compiled loop where rotlib's C kernel was built (the same arithmetic, the same bits), so
+    the check of a chunk releases the GIL once instead of ~40 times."""
+    if compiled.orthonormality is None:
+        return _orthonormality(r, VECTOR)
+    err, det = np.empty(r.shape[1]), np.empty(r.shape[1])
+    compiled.orthonormality(r, err, det)
     return err, det
 
 
@@ -104,7 +116,7 @@ def apply_to_rotations(R, kernel, tol=DEFAULT_TOL):
     for part, r in _entry_chunks(R):
         if r.shape[1]:
             with np.errstate(over="ignore", invalid="ignore"):   # huge entries: err = inf
-                err, det = _orthonormality(r, VECTOR)
+                err, det = _orthonormality_batch(r)
             if not (err.max() <= tol and det.min() > 0):
                 _raise_for_batch(r, err, det, tol, part.start, S, dtype)
         values = kernel(r, VECTOR)
@@ -194,7 +206,7 @@ def is_rotation(R, tol=DEFAULT_TOL):
     flat_ok = ok.reshape(-1)
     with np.errstate(invalid="ignore", over="ignore"):
         for part, r in _entry_chunks(R):
-            err, det = _orthonormality(r, VECTOR)
+            err, det = _orthonormality_batch(r)
             flat_ok[part] = (err <= tol) & (det > 0)   # NaN compares False
     if masked is not None:
         ok &= ~masked.any(axis=(-2, -1))
@@ -265,6 +277,8 @@ def nearest_rotation(M):
     flat = out.reshape(-1, 9)
     with np.errstate(all="ignore"):                    # ill-conditioned samples: see below
         for part, r in _entry_chunks(M):
+            if not r.shape[1]:                         # an empty batch
+                continue
             R, hard = _nearest_by_quaternion(r)
             block = flat[part]
             block[...] = R.T

@@ -213,3 +213,37 @@ def test_compiled_axis_angle_agrees_with_the_numpy_route(n, seed, scale):
                                    atol=2e-15)
     np.testing.assert_allclose(rl.axis_angle_to_matrix(k, theta), ref_axis_angle(unit, theta),
                                rtol=0, atol=2e-15)
+
+
+@pytest.mark.skipif(not _rodrigues.COMPILED, reason="rotlib/_kernel.c was not built here")
+@settings(max_examples=50)
+@given(n=st.integers(0, 200), seed=st.integers(0, 2**32 - 1),
+       special=st.sampled_from([None, np.nan, np.inf, -np.inf, 1e200, 0.0]))
+def test_compiled_check_gives_the_bits_of_the_numpy_check(n, seed, special):
+    """The orthonormality check of every function taking a matrix: max |R^T R - I| and
+    det R, NaN kept (a NaN entry is never within tolerance)."""
+    from rotlib import _compiled
+    from rotlib._backend import VECTOR
+    from rotlib.so3 import _orthonormality
+    rng = np.random.default_rng(seed)
+    r = rl.rotvec_to_matrix(rng.normal(size=(n, 3))).reshape(n, 9).T.copy()  # n = 0 too
+    r += rng.normal(size=r.shape) * 1e-9
+    if special is not None and n:
+        r[rng.integers(9), rng.integers(n)] = special
+    err, det = np.empty(n), np.empty(n)
+    _compiled.orthonormality(r, err, det)
+    with np.errstate(all="ignore"):
+        ref_err, ref_det = _orthonormality(r, VECTOR)
+    np.testing.assert_array_equal(err, ref_err)
+    np.testing.assert_array_equal(det, ref_det)
+
+
+@pytest.mark.parametrize("call", [
+    lambda: rl.rotvec_to_matrix(np.zeros((0, 3))), lambda: rl.quaternion_to_matrix(np.zeros((0, 4))),
+    lambda: rl.axis_angle_to_matrix(np.zeros((0, 3)), np.zeros(0)),
+    lambda: rl.axis_angle_to_matrix(np.zeros((2, 0, 3)), 0.5),
+    lambda: rl.nearest_rotation(np.zeros((0, 3, 3))), lambda: rl.matrix_to_zyz(np.zeros((0, 3, 3))),
+    lambda: rl.slerp(np.zeros((0, 3, 3)), np.zeros((0, 3, 3)), 0.5)])
+def test_empty_batches_give_empty_answers(call):
+    """An empty batch (a filter that matched nothing) is an empty answer, not an error."""
+    assert call().size == 0

@@ -1,0 +1,18 @@
+"""The optional compiled loops of ``rotlib/_kernel.c`` (built by ``setup.py`` where a C
+compiler is found): each name is None where the kernel was not built, or with the
+environment variable ``ROTLIB_NO_C=1`` (to compare with, or rehearse, the numpy versions that
+rotlib uses then)."""
+import os
+
+try:
+    from . import _kernel
+except ImportError:                # built without a C compiler
+    _kernel = None
+if os.environ.get("ROTLIB_NO_C"):
+    _kernel = None
+
+#: whether the compiled loops are in use
+COMPILED = _kernel is not None
+rotation_rows = getattr(_kernel, "rotation_rows", None)
+axis_angle_rows = getattr(_kernel, "axis_angle_rows", None)
+orthonormality = getattr(_kernel, "orthonormality", None)
