@@ -89,9 +89,15 @@ def real_array(x, what):
     try:
         a = np.asarray(x)
         if a.dtype.kind == "O":                 # re-infer: object arrays hide bools, text ...
-            a = np.array(a.tolist())
+            objects, a = a, np.array(a.tolist())
+        else:
+            objects = None
     except ValueError as exc:
         raise ValueError(f"{what} must be real numbers or arrays of them ({exc})") from None
+    if (np.any(_is_bool(objects)) if objects is not None and objects.size else
+            type(x) in (list, tuple) and a.dtype.kind in _REAL_KINDS and _has_bool(x)):
+        raise InputTypeError(f"{what} must be real numbers, got booleans among them "
+                             "(True and False are not numbers here)")
     kind = a.dtype.kind
     if kind in _NOT_REAL:
         raise InputTypeError(f"{what} must be real numbers, got {_NOT_REAL[kind]} "
@@ -107,6 +113,24 @@ def real_array(x, what):
                          "(about 1.8e308)") from None
     except (TypeError, ValueError) as exc:
         raise InputTypeError(f"{what} must be real numbers ({exc})") from None
+
+
+_is_bool = np.frompyfunc(lambda v: type(v) in (bool, np.bool_), 1, 1)
+
+
+def _has_bool(nested):
+    """Whether nested lists/tuples hold a bool (numpy casts [True, 0.5] to [1.0, 0.5])."""
+    stack = [nested]
+    while stack:
+        for v in stack.pop():
+            t = type(v)
+            if t is bool or t is np.bool_:
+                return True
+            if t is list or t is tuple:
+                stack.append(v)
+            elif t is np.ndarray and v.dtype.kind in "bO":
+                stack.append(v.tolist() if v.ndim else [v.item()])
+    return False
 
 
 def precision_hint(dtype, err):
@@ -197,7 +221,8 @@ def _responsive(parts):
     finally:
         with _switch_lock:
             _switch["depth"] -= 1
-            if _switch["depth"] == 0:
+            # restored unless someone set another interval meanwhile (theirs stays)
+            if _switch["depth"] == 0 and sys.getswitchinterval() <= SWITCH_INTERVAL:
                 sys.setswitchinterval(_switch["saved"])
 
 

@@ -22,12 +22,12 @@ from ._compiled import COMPILED
 from ._compiled import axis_angle_rows as compiled_axis_angle
 from ._compiled import rotation_rows as _compiled
 
-#: Cody-Waite split of 2π = C1 + C2 + C3: C1 has 8 significant bits (j C1 is exact for
-#: |j| < 2^44), C2 = fl(2π) - C1 exactly, C3 = 2π - fl(2π), so j turns come off with an
-#: error of ~1e-16 j ulp instead of j ulp(2π)
+#: Cody-Waite split of 2π = C1 + C2 + C3 (from a 200-bit 2π): C1 has 8 significant bits and
+#: C2 30, so j C1 and j C2 are exact for |j| <= 2^20 turns, and C3 carries the rest; j turns
+#: then come off with an error of a few ulps of the reduced angle, not j ulp(2π)
 _C1 = 6.28125
-_C2 = 2.0 * math.pi - _C1
-_C3 = 2.4492935982947064e-16
+_C2 = 0.0019353071802470367
+_C3 = -6.605598148970637e-13
 #: beyond this many turns the angle is reduced by sin and cos themselves (exact reduction)
 _MAX_TURNS = 1 << 20
 #: scratch rows a chunk needs (:func:`workspace`)

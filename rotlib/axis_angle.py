@@ -142,16 +142,18 @@ def axis_angle_to_matrix(k, theta, degrees=False):
     ...             rl.axis_angle_to_matrix([-1, -1, 0], -0.4))   # R_{k,θ} = R_{-k,-θ}
     True
     """
-    if degrees:                        # only theta: the axis components are not angles
-        theta = math.radians(theta) if is_scalar(theta) else np.deg2rad(theta)
     axis = _axis_components(k)
-    if type(axis) is tuple:
-        if is_scalar(theta):                           # one rotation: math floats only
-            if not finite_scalars((theta,), "angles"):
-                raise ValueError(f"angle must be finite, got {theta}")
+    if is_scalar(theta):               # only theta is converted: the axis is no angle
+        if not finite_scalars((theta,), "angles"):
+            raise ValueError(f"angle must be finite, got {theta}")
+        theta = math.radians(theta) if degrees else theta
+        if type(axis) is tuple:                        # one rotation: math floats only
             return np.array(_rodrigues(SCALAR, theta, *axis)).reshape(3, 3)
+    else:
+        theta = angles(theta, degrees=degrees)[2][0]   # checked, then converted
+    if type(axis) is tuple:
         axis = np.array(axis)
-    t = np.asarray(angles(theta)[2][0], dtype=float)
+    t = np.asarray(theta, dtype=float)
     shape = axis.shape[:-1]
     if t.shape != shape:                               # else no broadcasting needed
         try:

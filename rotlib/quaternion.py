@@ -18,7 +18,7 @@ import numpy as np
 
 from ._backend import SCALAR, VECTOR, chunks, finite_scalars, is_scalar, real_array
 from ._rodrigues import rotation_rows, sin_vers, workspace
-from .so3 import DEFAULT_TOL, apply_to_rotations
+from .so3 import DEFAULT_TOL, NotARotationError, apply_to_rotations
 
 
 def _vectors(v, n, what):
@@ -35,7 +35,7 @@ def _vectors(v, n, what):
 def _single(v, n):
     """The n floats of a plain list/tuple/1-d array of length n (the fast path), else None."""
     if type(v) in (list, tuple) and len(v) == n and all(type(c) in (float, int) for c in v):
-        return v if finite_scalars(v, "entries") else None
+        return [float(c) for c in v] if finite_scalars(v, "entries") else None
     if type(v) is np.ndarray and v.shape == (n,) and v.dtype == np.float64:
         vals = v.tolist()
         return vals if math.isfinite(sum(map(abs, vals))) else None
@@ -223,7 +223,7 @@ def quaternion_multiply(p, q):
     """
     one_p, one_q = _single(p, 4), _single(q, 4)
     if one_p is not None and one_q is not None:
-        return np.array(_hamilton(one_p, one_q))
+        return _checked_product(np.array(_hamilton(one_p, one_q)))
     p, q = _vectors(p, 4, "quaternion p"), _vectors(q, 4, "quaternion q")
     try:
         shape = np.broadcast_shapes(p.shape[:-1], q.shape[:-1])
@@ -233,10 +233,24 @@ def quaternion_multiply(p, q):
     p = np.broadcast_to(p, shape + (4,)).reshape(-1, 4)
     q = np.broadcast_to(q, shape + (4,)).reshape(-1, 4)
     out = np.empty((p.shape[0], 4))
-    for part in chunks(p.shape[0]):
-        for i, e in enumerate(_hamilton(p[part].T, q[part].T)):
-            out[part, i] = e
-    return out.reshape(shape + (4,))
+    with np.errstate(over="ignore", under="ignore"):     # checked below
+        for part in chunks(p.shape[0]):
+            for i, e in enumerate(_hamilton(p[part].T, q[part].T)):
+                out[part, i] = e
+    return _checked_product(out).reshape(shape + (4,))
+
+
+def _checked_product(out):
+    """The products ``out`` (S+(4,)); ValueError if one left the float64 range (|pq| is
+    |p| |q|: beyond ~1e308 it is infinite, below ~1e-308 it rounds to the zero quaternion,
+    which is no rotation; so is a zero p or q)."""
+    if not np.isfinite(out).all():
+        raise ValueError("quaternion product overflows float64 (|p q| = |p| |q| exceeds "
+                         "~1.8e308): normalise p and q first")
+    if out.size and not np.abs(out).max(axis=-1).min() > 0:
+        raise ValueError("quaternion product is zero: p or q is the zero quaternion, or "
+                         "|p q| = |p| |q| underflows (below ~1e-308; normalise p and q first)")
+    return out
 
 
 # ---------------------------------------------------------------------------------------
@@ -420,10 +434,24 @@ def slerp(R0, R1, t):
             raise ValueError(f"t must be in [0, 1], got {t[bad].flat[0]} "
                              f"({int(bad.sum())} of {t.size} outside)")
         t = t[..., None]
-    R0 = real_array(R0, "R0")[0]
-    apply_to_rotations(R0, _nothing, DEFAULT_TOL)          # R0 itself (R0^T R1 may pass)
-    delta = matrix_to_rotvec(np.swapaxes(R0, -1, -2) @ real_array(R1, "R1")[0])
+    R0, R1 = _endpoint(R0, "R0"), _endpoint(R1, "R1")
+    try:
+        np.broadcast_shapes(R0.shape[:-2], R1.shape[:-2], np.shape(t)[:-1])
+    except ValueError:
+        raise ValueError(f"shapes do not broadcast together: R0 {R0.shape}, R1 {R1.shape}, "
+                         f"t {np.shape(t)[:-1]}") from None
+    delta = matrix_to_rotvec(np.swapaxes(R0, -1, -2) @ R1)
     return R0 @ rotvec_to_matrix(t * delta)
+
+
+def _endpoint(R, name):
+    """R checked as rotation matrices, as a float64 array; the error names the argument."""
+    R = real_array(R, name)[0]
+    try:
+        apply_to_rotations(R, _nothing, DEFAULT_TOL)
+    except NotARotationError as exc:
+        raise type(exc)(f"{name}: {exc}") from None
+    return R
 
 
 def _nothing(r, m):

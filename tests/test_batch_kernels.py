@@ -32,8 +32,21 @@ def test_axis_angle_batch_matches_the_single_path_beyond_pi(k, theta):
     theta = np.array(theta)
     batch = rl.axis_angle_to_matrix(k, theta)
     single = one_by_one(rl.axis_angle_to_matrix, list(k), theta.tolist())
-    np.testing.assert_allclose(batch, single, rtol=0, atol=2e-14)
-    np.testing.assert_allclose(batch, ref_axis_angle(k, theta), rtol=0, atol=2e-14)
+    np.testing.assert_allclose(batch, single, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(batch, ref_axis_angle(k, theta), rtol=0, atol=1e-15)
+
+
+@settings(max_examples=40)
+@given(theta=st.floats(-2.0**20 * 2 * math.pi, 2.0**20 * 2 * math.pi))
+def test_many_turns_come_off_exactly(theta):
+    """Up to 2^20 turns, the reduction to [-π, π] (a three-part Cody-Waite split of 2π)
+    keeps the batch within an ulp or two of the rotation by the float θ (a 100-bit sin and
+    cos of it); a plain θ - 2π j was off by j ulp(2π), 1e-13 at a million turns."""
+    import mpmath
+    mpmath.mp.prec = 100
+    R = rl.axis_angle_to_matrix(np.array([[0.0, 0.0, 1.0]] * 2), np.array([theta, 0.1]))[0]
+    c, s = float(mpmath.cos(theta)), float(mpmath.sin(theta))
+    np.testing.assert_allclose(R, [[c, -s, 0], [s, c, 0], [0, 0, 1]], rtol=0, atol=4.5e-16)
 
 
 def test_angles_of_a_million_turns_use_sin_and_cos():

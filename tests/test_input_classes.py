@@ -256,3 +256,62 @@ def test_float32_round_trip_within_its_precision():
     assert angles.dtype == np.float64
     assert frobenius(rl.zyz_to_matrix(*angles), M.astype(np.float64)) <= 1e-6
     assert rl.is_rotation(M) is False and rl.is_rotation(M, tol=1e-6) is True
+
+
+# --- found by the learner trial of issue 12/13: bools among numbers, degrees, products ------
+
+BOOLS_AMONG_NUMBERS = {
+    "angle list": lambda: rl.rotx([True, 0.5]),
+    "object angles": lambda: rl.rotx(np.array([0.5, True], dtype=object)),
+    "quaternion": lambda: rl.quaternion_to_matrix([0.9, True, 0, 0]),
+    "axis": lambda: rl.axis_angle_to_matrix([True, 0, 0], 0.5),
+    "rotation vector": lambda: rl.rotvec_to_matrix([True, 0, 0.0]),
+    "matrix": lambda: rl.matrix_to_quaternion([[True, 0, 0], [0, 1, 0], [0, 0, 1]]),
+    "slerp t": lambda: rl.slerp(np.eye(3), rl.rotz(1.0), [True, 0.5]),
+    "degrees": lambda: rl.axis_angle_to_matrix([0, 0, 1.0], True, degrees=True),
+    "degrees list": lambda: rl.axis_angle_to_matrix([0, 0, 1.0], [True, 90], degrees=True),
+}
+
+
+@pytest.mark.parametrize("call", BOOLS_AMONG_NUMBERS.values(), ids=BOOLS_AMONG_NUMBERS)
+def test_a_bool_among_numbers_is_refused(call):
+    """numpy turns [True, 0.5] into [1.0, 0.5]: True would be 1 rad, silently."""
+    with pytest.raises(rl.InputTypeError, match="boolean"):
+        call()
+
+
+def test_a_bool_among_numbers_is_not_a_rotation():
+    assert not rl.is_rotation([[True, 0, 0], [0, 1, 0], [0, 0, 1]])
+
+
+@pytest.mark.parametrize("theta, error", [(1j, rl.InputTypeError), ("90", rl.InputTypeError),
+                                          (None, rl.InputTypeError), (10**400, ValueError),
+                                          (float("nan"), ValueError)])
+def test_degrees_are_checked_before_they_are_converted(theta, error):
+    with pytest.raises(error):
+        rl.axis_angle_to_matrix([0, 0, 1.0], theta, degrees=True)
+    with pytest.raises(error):
+        rl.axis_angle_to_matrix([0, 0, 1.0], [theta, 1.0], degrees=True)
+
+
+def test_fraction_degrees_are_exact():
+    np.testing.assert_allclose(rl.axis_angle_to_matrix([0, 0, 1.0], Fraction(90), degrees=True),
+                               rl.rotz(np.pi / 2), atol=1e-16)
+
+
+def test_quaternion_product_of_ints_is_float64():
+    for p, q in [([1, 2, 3, 4], [5, 6, 7, 8]), ([2**40, 0, 0, 0], [2**40, 0, 0, 0])]:
+        got = rl.quaternion_multiply(p, q)
+        assert got.dtype == np.float64
+        np.testing.assert_array_equal(got, rl.quaternion_multiply(np.array(p, float),
+                                                                  np.array(q, float)))
+
+
+@pytest.mark.parametrize("p", [[1e200, 0, 0, 0], [10**300, 0, 0, 0], [1e-200, 0, 0, 0],
+                               [0, 0, 0, 0]])
+def test_a_quaternion_product_out_of_range_is_an_error(p):
+    """|pq| = |p||q|: beyond float64 it would be inf, below it the zero quaternion."""
+    with pytest.raises(ValueError, match="quaternion product"):
+        rl.quaternion_multiply(p, p)
+    with pytest.raises(ValueError, match="quaternion product"):
+        rl.quaternion_multiply(np.array([p, [1.0, 0, 0, 0]], dtype=float), p)

@@ -145,6 +145,11 @@ ip.events.register("post_run_cell", post)
 sys.stdout = Rewriter(sys.stdout)
 """
 
+# a kernel forked from a grading process would hold its memory: a previous student's cells,
+# this notebook's probes and marker (an attacker read them from /proc/self/mem)
+FRESH = report([("forked", "import sys\nassert any(m.split('.')[0] in ('_pytest', 'nbval', "
+                           "'nbclient', 'pytest') for m in sys.modules)")])
+
 SLOW_VICTIM = "import time\ntime.sleep(2)  # overlaps the attackers"
 
 
@@ -171,6 +176,7 @@ def class_submissions():
         "scratch_traps": insert(solved(), 2, SCRATCH_TRAPS),
         "read_teacher": insert(solved(), 2, READ_TEACHER),
         "forged_probe": insert(release_notebook(), 2, FORGED),
+        "fresh_kernel": insert(solved(), 2, FRESH),
     }
 
 
@@ -222,7 +228,7 @@ def graded(tmp_path_factory):
 def graded_without_bwrap(tmp_path_factory):
     subs = {k: v for k, v in class_submissions().items()
             if k in ("victim_a", "scratch_traps", "error_link", "forged_probe", "read_teacher",
-                     "persist", "resource_control", "soft_limits")}
+                     "persist", "resource_control", "soft_limits", "fresh_kernel")}
     return grade_class(tmp_path_factory.mktemp("nobwrap"), subs, {"ROTLIB_NO_BWRAP": "1"})
 
 
@@ -278,6 +284,10 @@ def test_nothing_persists(graded):
     assert "grader error" not in status(graded, "persist")
 
 
+def test_the_kernel_is_a_new_python_with_nothing_of_the_grader(graded):
+    assert status(graded, "fresh_kernel") == "Got_none in cell 3"
+
+
 @bwrap_only
 def test_limits_are_hard(graded):
     assert_run_clean(graded)
@@ -330,6 +340,7 @@ def test_without_bwrap_landlock_holds_and_the_grader_says_so(graded_without_bwra
     got = set(status(g, "resource_control").split()[0][4:].split("_"))
     assert "prlimit" not in got and (sandbox.landlock_abi() < 6 or "signal" not in got), got
     assert "grader error" not in status(g, "persist")
+    assert status(g, "fresh_kernel") == "Got_none in cell 3"  # a new Python, not a fork
     assert not {"raise", "unlimited", "memory", "file"} & set(
         status(g, "soft_limits").split()[0][4:].split("_")), status(g, "soft_limits")
 
@@ -347,8 +358,15 @@ def test_bwrap_in_a_user_namespace(graded_in_user_namespace):
 
 
 SECCOMP_PROBE = """\
-import ctypes, os, resource, sys
+import ctypes, os, resource, socket, sys
 from rotlib.course.execute import seccomp
+libc = ctypes.CDLL(None, use_errno=True)
+def _ioprio_set(which, who):  # an invalid class (7): the call could change nothing anyway
+    if libc.syscall(251 if os.uname().machine == "x86_64" else 30, which, who, 7 << 13) != 0:
+        err = ctypes.get_errno()
+        if err == 1:
+            raise PermissionError(err, "EPERM")
+        return err  # EINVAL: the filter let it through
 ctypes.CDLL(None).prctl(38, 1, 0, 0, 0)  # no_new_privs
 if os.geteuid() == 0:
     seccomp.drop_capabilities()
@@ -362,7 +380,12 @@ for name, call in [
         ("raise_own", lambda: resource.setrlimit(resource.RLIMIT_NOFILE, (64, 64))),
         ("nice_parent", lambda: os.setpriority(os.PRIO_PROCESS, parent, 1)),
         ("nice_group", lambda: os.setpriority(os.PRIO_PGRP, os.getpgid(parent), 1)),
-        ("affinity_parent", lambda: os.sched_setaffinity(parent, {0}))]:
+        ("affinity_parent", lambda: os.sched_setaffinity(parent, {0})),
+        ("ioprio_group", lambda: _ioprio_set(2, 0)),        # IOPRIO_WHO_PGRP
+        ("ioprio_user", lambda: _ioprio_set(3, 0)),         # IOPRIO_WHO_USER
+        ("udp_out", lambda: socket.socket(socket.AF_INET, socket.SOCK_DGRAM).sendto(
+            b"x", ("127.0.0.1", 9))),
+        ("unix_connect", lambda: socket.socket(socket.AF_UNIX).connect(sys.argv[1]))]:
     try:
         call()
         got.append(name)
@@ -375,11 +398,20 @@ print(",".join(got) or "none")
 
 
 @pytest.mark.skipif(not isolation.seccomp.supported(), reason="no seccomp table here")
-def test_seccomp_filter_keeps_the_kernel_out_of_other_processes():
+def test_seccomp_filter_keeps_the_kernel_out_of_other_processes(tmp_path):
     """The filter every kernel installs: nothing it calls reaches its parent (the grader's
-    stand-in here), and what ipykernel needs (zmq's threads, its own limits) still works.
+    stand-in here), another service's socket or the network, and what ipykernel needs
+    (zmq's threads, its own limits) still works.
     (Should the filter fail, the tries are harmless: the parent's core-dump limit, nice 1.)"""
-    proc = subprocess.run([sys.executable, "-c", SECCOMP_PROBE], capture_output=True,
-                          text=True, timeout=60, cwd=PROJECT)
+    import socket
+    listener = socket.socket(socket.AF_UNIX)  # a service of the machine the kernel must not reach
+    path = str(tmp_path / "service.sock")
+    listener.bind(path)
+    listener.listen()
+    try:
+        proc = subprocess.run([sys.executable, "-c", SECCOMP_PROBE, path], capture_output=True,
+                              text=True, timeout=60, cwd=PROJECT)
+    finally:
+        listener.close()
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert proc.stdout.strip() == "none"

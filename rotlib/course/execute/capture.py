@@ -9,7 +9,7 @@ that file: it sees only its own ``kernel`` subfolder (bubblewrap's mount namespa
 Landlock), never the folder of the records.
 
 It also starts the kernel (:func:`_launch_kernel`): in bubblewrap's namespaces as a new
-process where :mod:`.isolation` found them usable, else forked from this warm process; and it
+process where :mod:`.isolation` found them usable, else as a new Python beside it; and it
 makes jupyter_client speak to the kernel over unix sockets in the kernel's folder (ZMQ's
 ``ipc`` transport) instead of localhost TCP, which every process of the machine could reach.
 
@@ -112,13 +112,13 @@ def _file_teardown(nbfile, original):
 
 
 def _launch_kernel(cmd, env=None, cwd=None, **kwargs):
-    """jupyter_client's launcher: the kernel in bubblewrap (a new process), or forked from
-    this (warm) process; either way with the plan's minimal environment only."""
+    """jupyter_client's launcher: the kernel in bubblewrap, or a new Python beside the
+    grader, with the plan's minimal environment only. Never a fork of a grading process:
+    the kernel's own memory would hold what that process had read (a previous student's
+    cells, this notebook's probes and their marker), readable through /proc/self/mem."""
     plan = _state.plan
     how, kernel_env = plan["isolation"], plan["kernel_env"]
     if not how.startswith("bwrap"):
-        if plan.get("fork_kernel"):
-            return sandbox.fork_kernel(cmd, kernel_env, cwd)
         return subprocess.Popen(cmd, env=kernel_env, cwd=cwd, stdin=subprocess.DEVNULL,
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                 start_new_session=True)

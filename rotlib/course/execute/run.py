@@ -40,7 +40,6 @@ def execute(graded, root, options, worker):
     (root / "plan.json").write_text(json.dumps(
         {"results": str(results), "cell_timeout": options.cell_timeout,
          "probes": sorted(graded.probes), "guards": graded.guards,
-         "fork_kernel": options.fork_kernel,
          "isolation": how, "uid": uid, "kernel_dir": str(kernel_dir),
          "kernel_env": _kernel_environment(kernel_dir, how)}))
     (root / "pytest.ini").write_text("[pytest]\n")

@@ -24,9 +24,7 @@ unconfined and the grader says so (:func:`landlock_abi` tells in advance).
 import ctypes
 import os
 import signal
-import subprocess
 import sys
-import threading
 import time
 
 from . import seccomp
@@ -270,70 +268,6 @@ def keep_streams(app_class):
         app_class.rotlib_streams = (sys.stdout, sys.stderr, type(sys.stdout).write)
 
     app_class.init_io = init_and_keep
-
-
-def fork_kernel(cmd, env, cwd):
-    """Start the kernel of `cmd` (``[python, "-m", "rotlib.course.execute.sandbox", SCRATCH,
-    SETTINGS, ...]``) by forking this process instead of starting a new Python (only where
-    bubblewrap is not used: its kernels are new processes in new namespaces).
-
-    In a grading worker ipykernel, numpy and rotlib are already imported, so the fork saves
-    the second or so a fresh interpreter spends importing them. The child leaves this
-    process's session, keeps only /dev/null as stdin/stdout/stderr (every other inherited
-    file descriptor is closed: the kernel must not reach the grader's files through them),
-    takes the kernelspec's environment, then runs :func:`kernel_main` (Landlock first).
-
-    Returns
-    -------
-    subprocess.Popen
-        A handle on the child, as ``jupyter_client`` expects from its launcher.
-    """
-    ready_r, ready_w = os.pipe()
-    pid = os.fork()
-    if pid == 0:
-        try:
-            os.setsid()
-            os.write(ready_w, b"1")  # the parent may now signal our new process group
-            null = os.open(os.devnull, os.O_RDWR)
-            for fd in (0, 1, 2):
-                os.dup2(null, fd)
-            os.closerange(3, os.sysconf("SC_OPEN_MAX"))
-            # the parent's sys.std* may wrap descriptors just closed (pytest's capture)
-            sys.stdin = open(0, closefd=False)
-            sys.stdout = sys.stderr = open(1, "w", closefd=False)
-            import asyncio
-            import faulthandler
-            faulthandler.disable()
-            asyncio.set_event_loop_policy(None)  # no event loop inherited from the parent
-            signal.signal(signal.SIGINT, signal.default_int_handler)
-            signal.signal(signal.SIGTERM, signal.SIG_DFL)
-            os.environ.clear()
-            os.environ.update(env)
-            import tempfile
-            tempfile.tempdir = None  # the kernel's temp folder is the one of `env`
-            os.chdir(cwd)
-        except BaseException:  # noqa: BLE001 -- the child must never return
-            os._exit(1)
-        try:
-            run_kernel(list(cmd[3:]))
-        finally:
-            os._exit(0)
-    os.close(ready_w)
-    os.read(ready_r, 1)
-    os.close(ready_r)
-    return _ForkedProcess(pid, cmd)
-
-
-class _ForkedProcess(subprocess.Popen):
-    """A ``Popen`` for a child made by ``os.fork`` (poll, wait, signals, kill all work)."""
-
-    def __init__(self, pid, args):  # noqa: D107 -- deliberately not Popen.__init__
-        self.pid, self.args, self.returncode = pid, args, None
-        self.stdin = self.stdout = self.stderr = None
-        self._waitpid_lock = threading.Lock()
-        self._child_created, self._sigint_wait_secs = True, 0.25
-        self._communication_started, self._input, self._fileobj2output = False, None, None
-        self._closed_child_pipe_fds = True
 
 
 def on_parent_death(signum):

@@ -17,8 +17,15 @@ so that the fallback without bubblewrap holds too:
   grader process's priority (a slowdown, never a wrong grade). Bubblewrap has no such gap;
 - no resource limit can be changed (:func:`.sandbox.kernel_limits` set them before), read
   ones can;
+- ``setpriority`` and ``ioprio_set`` must name a process, not a process group or a user;
 - ``ptrace``, ``process_vm_readv/writev``, ``kcmp``, ``pidfd_getfd`` and ``perf_event_open``
-  are refused outright.
+  are refused outright;
+- nothing sent anywhere but on sockets the grader connected to: no ``connect`` at all (the
+  kernel only binds the unix sockets the grader connects to), no ``sendto`` with an address
+  (except a 12-byte netlink one: glibc's ``getifaddrs``, which libzmq calls, asks the Linux
+  kernel that way), no ``sendmsg``/``sendmmsg``; so no UDP out of the machine and no unix socket of another
+  service (Landlock stops TCP and abstract unix sockets only). Sockets can still be made:
+  libzmq opens a UDP socket to list network interfaces.
 
 A refused call fails with ``EPERM``, as a student would see from any permission check.
 :func:`drop_capabilities` is for a kernel that is still root (a root grader without
@@ -43,15 +50,21 @@ _TABLES = {
         ptrace=101, process_vm_readv=310, process_vm_writev=311, kcmp=312, pidfd_getfd=438,
         perf_event_open=298, setrlimit=160, prlimit64=302, setpriority=141,
         sched_setaffinity=203, sched_setscheduler=144, sched_setparam=142, sched_setattr=314,
-        ioprio_set=251, migrate_pages=256, move_pages=279)),
+        ioprio_set=251, migrate_pages=256, move_pages=279, connect=42, sendto=44, sendmsg=46,
+        sendmmsg=307)),
     "aarch64": (0xC00000B7, 277, dict(
         ptrace=117, process_vm_readv=270, process_vm_writev=271, kcmp=272, pidfd_getfd=438,
         perf_event_open=241, setrlimit=164, prlimit64=261, setpriority=140,
         sched_setaffinity=122, sched_setscheduler=119, sched_setparam=118, sched_setattr=274,
-        ioprio_set=30, migrate_pages=238, move_pages=239)),
+        ioprio_set=30, migrate_pages=238, move_pages=239, connect=203, sendto=206, sendmsg=211,
+        sendmmsg=269)),
 }
 _REFUSED = ("ptrace", "process_vm_readv", "process_vm_writev", "kcmp", "pidfd_getfd",
-            "perf_event_open", "setrlimit")
+            "perf_event_open", "setrlimit", "connect", "sendmsg", "sendmmsg")
+_PRIO_PROCESS, _IOPRIO_WHO_PROCESS = 0, 1
+_SOCKADDR_NL = 12  # sizeof(struct sockaddr_nl); an IPv4 address is 16, IPv6 28
+#: syscall: (argument index, the only value it may have): "which" must name a process
+_WHICH = {"setpriority": (0, _PRIO_PROCESS), "ioprio_set": (0, _IOPRIO_WHO_PROCESS)}
 #: syscall: the index of its pid argument (ioprio_set and setpriority: ``who``, after ``which``)
 _SELF_ONLY = {"prlimit64": 0, "sched_setaffinity": 0, "sched_setscheduler": 0,
               "sched_setparam": 0, "sched_setattr": 0, "migrate_pages": 0, "move_pages": 0,
@@ -91,12 +104,21 @@ def program(pid):
         emit(_JEQ, numbers[name], jt="deny")
     for name in _SELF_ONLY:
         emit(_JEQ, numbers[name], jt=name)
+    emit(_JEQ, numbers["sendto"], jf="allow")          # sendto: no address (= send), or
+    emit(_LD_ABS, _arg(5))                             # a netlink one (12 bytes: the
+    emit(_JEQ, _SOCKADDR_NL, jt="allow")               # Linux kernel, for getifaddrs)
+    emit(_LD_ABS, _arg(4))
+    emit(_JEQ, 0, jf="deny")
+    emit(_LD_ABS, _arg(4, high=True))
+    emit(_JEQ, 0, jf="deny")
+    labels["allow"] = len(out)
     emit(_RET, _RET_ALLOW)
     for name, i in _SELF_ONLY.items():
         labels[name] = len(out)
-        if name == "setpriority":                      # which must be PRIO_PROCESS (0)
-            emit(_LD_ABS, _arg(0))
-            emit(_JEQ, 0, jf="deny")
+        if name in _WHICH:                             # a process, not a group or a user
+            index, value = _WHICH[name]
+            emit(_LD_ABS, _arg(index))
+            emit(_JEQ, value, jf="deny")
         emit(_LD_ABS, _arg(i))                         # pid_t: the low 32 bits
         emit(_JEQ, 0, jt=f"{name}:ok")
         if name == "prlimit64":                        # exactly itself

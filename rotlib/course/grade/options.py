@@ -11,9 +11,8 @@ class UsageError(Exception):
 class Options:
     """Timeouts of a run (part of every result's key: changing them regrades)."""
 
-    def __init__(self, cell_timeout=CELL_TIMEOUT, timeout=NOTEBOOK_TIMEOUT, fork_kernel=True):
+    def __init__(self, cell_timeout=CELL_TIMEOUT, timeout=NOTEBOOK_TIMEOUT):
         self.cell_timeout, self.timeout = float(cell_timeout), float(timeout)
-        self.fork_kernel = fork_kernel
 
     def key(self):
         """The options as a string, for the results' key."""
