@@ -188,7 +188,7 @@ CHUNK = 8192
 MAX_CHUNKS = 32
 #: While a batch is computed beside other Python threads, the interpreter's switch interval
 #: is at most this (seconds; Python's default is 0.005). See :func:`chunks`.
-SWITCH_INTERVAL = 5e-5
+SWITCH_INTERVAL = 1e-5
 _switch = {"depth": 0, "saved": None}
 _switch_lock = threading.Lock()
 
@@ -201,7 +201,7 @@ def chunks(n):
     thread's switch interval, 5 ms by default: a batch of a few dozen numpy calls per chunk
     would then run up to 100x slower. So while the slices are iterated and other threads
     exist, the switch interval is lowered to :data:`SWITCH_INTERVAL` (and restored when the
-    last such batch in the process ends), which bounds each hand-back to ~50 us.
+    last such batch in the process ends), which bounds each hand-back to ~10 us.
     """
     size = max(CHUNK, -(-n // MAX_CHUNKS))
     parts = [slice(start, start + size) for start in range(0, max(n, 1), size)]

@@ -435,6 +435,9 @@ def slerp(R0, R1, t):
                              f"({int(bad.sum())} of {t.size} outside)")
         t = t[..., None]
     R0, R1 = _endpoint(R0, "R0"), _endpoint(R1, "R1")
+    if R0.shape == R1.shape == (3, 3):                     # one arc: no second check
+        delta = np.array(_rotvec((R0.T @ R1).ravel().tolist(), SCALAR))
+        return R0 @ rotvec_to_matrix(t * delta)
     try:
         np.broadcast_shapes(R0.shape[:-2], R1.shape[:-2], np.shape(t)[:-1])
     except ValueError:

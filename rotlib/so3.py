@@ -269,10 +269,12 @@ def nearest_rotation(M):
     M = real_array(M, "matrix")[0]
     if M.ndim < 2 or M.shape[-2:] != (3, 3):
         raise ValueError(f"expected shape (3, 3) or (..., 3, 3), got {M.shape}")
+    if M.shape == (3, 3):                              # one matrix: LAPACK beats ~300 ufuncs
+        if not math.isfinite(sum(map(abs, M.ravel().tolist()))) and not np.isfinite(M).all():
+            raise ValueError("matrix contains non-finite values")
+        return _nearest_one_by_svd(M)
     if not np.isfinite(M).all():
         raise ValueError("matrix contains non-finite values")
-    if M.shape == (3, 3):                              # one matrix: LAPACK beats ~300 ufuncs
-        return _nearest_by_svd(M)
     out = np.empty(M.shape)
     flat = out.reshape(-1, 9)
     with np.errstate(all="ignore"):                    # ill-conditioned samples: see below
@@ -285,6 +287,15 @@ def nearest_rotation(M):
             if hard.any():
                 block[hard] = _nearest_by_svd(r.T[hard].reshape(-1, 3, 3)).reshape(-1, 9)
     return out
+
+
+def _nearest_one_by_svd(M):
+    """:func:`_nearest_by_svd` of one matrix, its determinant in Python floats."""
+    U, _, Vt = np.linalg.svd(M)
+    R = U @ Vt
+    if _orthonormality(R.ravel().tolist(), SCALAR)[1] < 0:    # U diag(1, 1, -1) V^T
+        R -= 2.0 * np.outer(U[:, 2], Vt[2])
+    return R
 
 
 def _nearest_by_svd(M):
