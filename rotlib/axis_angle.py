@@ -43,12 +43,19 @@ def _axis_components(k):
             x, y, z = k.tolist()
             finite = finite_scalars((x, y, z), "axis")
         elif not np.isfinite(k).all():
-            raise ValueError("axis contains non-finite values")
+            bad = ~np.isfinite(k).all(axis=-1)
+            raise ValueError(f"axis contains non-finite values at index "
+                             f"{_index(bad)} ({int(bad.sum())} of {bad.size} axes)")
         else:
             return k
     if not finite:
         raise ValueError("axis contains non-finite values")
     return x, y, z
+
+
+def _index(mask):
+    """The index (a tuple) of the first True of a boolean array."""
+    return tuple(int(i) for i in np.unravel_index(int(np.argmax(mask)), mask.shape))
 
 
 def _unit(m, x, y, z):
@@ -66,14 +73,15 @@ def _unit(m, x, y, z):
     return x * inv, y * inv, z * inv
 
 
-def _rodrigues_rows(k, t, out):
+def _rodrigues_rows(k, t, out, shape=None):
     """R = c I + s [u]x + (1 - c) u u^T into ``out`` (n, 9), u = k / |k|, chunk by chunk.
 
     The batch form of :func:`_rodrigues`: one compiled loop from tan(θ/2) where rotlib's C
     kernel was built (``axis_angle_rows`` of ``rotlib/_kernel.c``), else numpy and
     :func:`rotlib._rodrigues.rotation_rows`, the normalisation folded into the coefficients,
     (1 - c) / |k|² and s / |k| (and skipped for axes that are unit to rounding). Zero, tiny
-    or huge axes, and angles of over a million turns, always take the numpy route.
+    or huge axes, and angles of over a million turns, always take the numpy route. ``shape``:
+    the batch's shape, for the index in the error about a zero axis.
     """
     for part in chunks(len(t)):
         theta = t[part]
@@ -91,7 +99,13 @@ def _rodrigues_rows(k, t, out):
         s, v, c = sin_vers(theta, ws[9:12], tan_half)
         x, y, z = K
         if not (low >= sys.float_info.min and high < math.inf):
-            x, y, z = _unit(VECTOR, x, y, z)           # zero, tiny or huge axes: rescaled
+            zero = ~K.any(axis=0)
+            if zero.any():
+                i = part.start + int(np.argmax(zero))
+                where = tuple(int(j) for j in np.unravel_index(i, shape)) if shape else ()
+                raise ValueError(f"axis must be non-zero at index {where}: a zero vector "
+                                 "defines no rotation axis")
+            x, y, z = _unit(VECTOR, x, y, z)           # tiny or huge axes: rescaled
         elif not (abs(low - 1.0) <= 4e-16 and abs(high - 1.0) <= 4e-16):
             s /= np.sqrt(n2, out=ws[16])               # s_θ / |k| and vers θ / |k|²
             v /= n2
@@ -164,7 +178,7 @@ def axis_angle_to_matrix(k, theta, degrees=False):
         axis, t = np.broadcast_to(axis, shape + (3,)), np.broadcast_to(t, shape)
     out = np.empty(shape + (3, 3))
     with np.errstate(over="ignore"):                   # a huge axis: _unit rescales it
-        _rodrigues_rows(axis.reshape(-1, 3), t.reshape(-1), out.reshape(-1, 9))
+        _rodrigues_rows(axis.reshape(-1, 3), t.reshape(-1), out.reshape(-1, 9), shape)
     return out
 
 

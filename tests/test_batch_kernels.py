@@ -260,3 +260,12 @@ def test_compiled_check_gives_the_bits_of_the_numpy_check(n, seed, special):
 def test_empty_batches_give_empty_answers(call):
     """An empty batch (a filter that matched nothing) is an empty answer, not an error."""
     assert call().size == 0
+
+
+def test_a_bad_axis_in_a_batch_is_named_by_its_index():
+    axes = np.array([[[1.0, 0, 0], [0, 1, 0]], [[0, 0, 1], [0, 0, 0]]])
+    with pytest.raises(ValueError, match=r"non-zero at index \(1, 1\)"):
+        rl.axis_angle_to_matrix(axes, 0.3)
+    axes[0, 1, 0] = np.nan
+    with pytest.raises(ValueError, match=r"non-finite values at index \(0, 1\) \(1 of 4 axes\)"):
+        rl.axis_angle_to_matrix(axes, 0.3)
