@@ -38,7 +38,7 @@ def set_problems(exercise, name, source=None, options=None):
 def release_problems(path):
     """[] if the release of the source at `path` is up to date (or it has no release folder:
     a source outside ``exercises/source/``), else one line saying so."""
-    from ..release.write import release_notebook
+    from ..author.student_copy import release_notebook
     path = Path(path)
     release = path.parent.parent / "release" / path.name
     if path.parent.name != "source" or not release.parent.is_dir():

@@ -1,10 +1,8 @@
 """Write the student notebooks exercises/release/NAME.ipynb from the instructor sources.
 
-For every ``exercises/source/NAME.ipynb``: solutions replaced by placeholders, HIDDEN cells
-dropped, outputs and execution counts cleared, notebook and cell metadata reduced to what the
-student and the grader need (``metadata.rotlib = {"set", "role", "part"}`` on answer and check
-cells), cell ids kept from the source. The output is a function of the source alone, so a
-rerun writes byte-identical files.
+For every ``exercises/source/NAME.ipynb``, its student copy
+(:func:`rotlib.course.author.student_copy.release_notebook`): a function of the source alone,
+so a rerun writes byte-identical files.
 
 Each set is validated first (:mod:`rotlib.course.author.validate`, and its source graded by
 the grader itself, :mod:`rotlib.course.grade.trust`): a set that fails is refused, one line
@@ -15,65 +13,10 @@ import sys
 from pathlib import Path
 
 from ..author import variants
-from ..author.format import (EXERCISES, cell_role, load_source, release_cell_id,
-                             strip_solution)
+from ..author.format import EXERCISES
+from ..author.student_copy import release_notebook
 
 ROOT = EXERCISES
-KEPT_CELL_METADATA = ("tags",)
-NOTEBOOK_METADATA = {
-    "kernelspec": {"display_name": "Python 3 (ipykernel)", "language": "python",
-                   "name": "python3"},
-    "language_info": {"name": "python"},
-}
-"""The release's notebook metadata; ``language_info`` is the source's own where it has one
-(JupyterLab rewrites a partial one on opening, and the notebook would show as modified)."""
-
-
-def _release_cell(set_name, index, cell, params_source=None):
-    """The student's version of one source cell, or ``None`` if it is instructor-only;
-    the VARIANT cell becomes `params_source` (the student's numbers)."""
-    import nbformat
-    if variants.is_variant_cell(cell):
-        new = nbformat.v4.new_code_cell(params_source)
-        new["id"] = release_cell_id(set_name, index, cell)
-        return new
-    role = cell_role(cell)
-    if role and role.role == "HIDDEN":
-        return None
-    metadata = {k: cell.metadata[k] for k in KEPT_CELL_METADATA if k in cell.get("metadata", {})}
-    if cell.cell_type == "markdown":
-        new = nbformat.v4.new_markdown_cell(cell.source, metadata=metadata)
-    else:
-        source = strip_solution(cell.source) if role and role.role == "ANSWER" else cell.source
-        if role:
-            metadata["rotlib"] = {"set": set_name, "role": role.role, "part": role.part}
-        new = nbformat.v4.new_code_cell(source, metadata=metadata)
-    new["id"] = release_cell_id(set_name, index, cell)
-    return new
-
-
-def release_notebook(source_path, student=variants.GENERIC, secret=None):
-    """The release notebook of one source, as text (nbformat JSON, sorted keys): the
-    generic copy, or with `secret` the copy of `student` with their numbers."""
-    import nbformat
-    exercise = load_source(source_path)   # validates the format
-    variant = variants.variant_source(exercise.notebook)
-    params = variants.params_cell_source(
-        variants.draw(variant, exercise.name, student, secret), student) if variant else None
-    cells = [_release_cell(exercise.name, i, c, params)
-             for i, c in enumerate(exercise.notebook.cells)]
-    nb = nbformat.v4.new_notebook(cells=[c for c in cells if c is not None],
-                                  metadata=_metadata(exercise.notebook))
-    nb.nbformat, nb.nbformat_minor = 4, 5
-    nbformat.validate(nb)
-    return nbformat.writes(nb) + "\n"
-
-
-def _metadata(source):
-    info = source.get("metadata", {}).get("language_info")
-    return {**NOTEBOOK_METADATA, **({"language_info": dict(info)} if info else {})}
-
-
 class Refused(Exception):
     """Some sets failed validation: ``errors`` (one line each) and ``stale`` (the others)."""
 
