@@ -196,15 +196,15 @@ def problem_as_written(name, problem, frame):
 
 def _report(checker, answer, problem, forbid):
     """Print the verdict of the self-check; a bug in a checker must not reach the student."""
-    from . import hints, verify
-    failed = hints.answer_failed(verify.current_cell())
+    from . import hints, selfcheck
+    failed = hints.answer_failed(selfcheck.current_cell())
     if failed:
         print(wrong("answer_cell_failed", failed).message + "\n", end="", flush=True)
         return
     try:
-        verdict = verify.self_check(checker, answer, problem, forbid)
+        verdict = selfcheck.self_check(checker, answer, problem, forbid)
     except Exception as exc:  # pragma: no cover - a checker bug, reported, not raised
-        verdict = verify.checker_failed(exc)
+        verdict = selfcheck.checker_failed(exc)
     print(verdict.message + "\n", end="", flush=True)   # one write: one stream output
 
 
