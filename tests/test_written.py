@@ -112,6 +112,21 @@ def test_a_notebook_of_another_set_beside_written_parts(tmp_path):
     assert grades["max"]["status"] == "not the tiny set" and grades["max"]["why_fixed"] == "0"
 
 
+def test_rows_without_written_answers_after_rows_with_them():
+    """apply_manual in either order of the results: an ungraded row after a graded one gets
+    the blank written parts too (a loop variable once shadowed the blank default, so the
+    grader crashed with KeyError on grades.csv whenever the wrong-set row came second)."""
+    from rotlib.course.grade.manual import apply_manual
+    graded = {"student": "ana", "parts": {"p1": {"points": 1.0, "max": 1.0}}, "total": 1.0,
+              "max": 1.0, "written": {"w": {"text": "An answer.", "max": 2.0}}}
+    ungraded = {"student": "max", "parts": {"p1": {"points": 0.0, "max": 1.0}}, "total": 0.0,
+                "max": 1.0}
+    for order in (("ana", "max"), ("max", "ana")):
+        rows = {"ana": graded, "max": ungraded}
+        out = apply_manual({k: rows[k] for k in order}, {})
+        assert set(out["max"]["parts"]) == {"p1", "w"} and out["max"]["max"] == 3.0
+
+
 def test_hand_grades_stay_without_manual_and_multiline_answers_keep_them(tmp_path):
     src, subs, out = tmp_path / "tiny.ipynb", tmp_path / "subs", tmp_path / "out"
     nbformat.write(source(), src)

@@ -57,12 +57,12 @@ def apply_manual(results, manual):
             if points is not None and not 0 <= points <= w["max"]:
                 raise UsageError(f"manual: {student}, {pid}: {points:g} points is outside "
                                  f"0 to {w['max']:g}")
-            blank = not w["text"].strip()
-            message = comment or ("Not answered." if blank else AWAITING)
+            empty = not w["text"].strip()   # (not `blank`: that is every later row's default)
+            message = comment or ("Not answered." if empty else AWAITING)
             if points is not None and not comment:
                 message = "Graded by your teacher."
             result["parts"][pid] = {"points": points or 0.0, "max": w["max"], "message": message,
-                                    "mistake": "not_answered" if blank and points is None else None,
+                                    "mistake": "not_answered" if empty and points is None else None,
                                     "notes": [], "written": True}
         result["total"] = round(sum(p["points"] for p in result["parts"].values()), 4)
         result["max"] = round(sum(p["max"] for p in result["parts"].values()), 4)
