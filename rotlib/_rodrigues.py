@@ -52,6 +52,19 @@ def workspace(n):
     return ws[:, :n]
 
 
+def vector_rows(chunk):
+    """``(ws, V, n2)`` for a chunk (n, m) of vectors: this thread's scratch
+    (:func:`workspace`), the vectors as contiguous rows ``V = ws[12:12+m]`` and their squared
+    norms ``n2`` in the row after; None for an empty chunk."""
+    n, m = chunk.shape
+    if not n:
+        return None
+    ws = workspace(n)
+    V = ws[12:12 + m]
+    np.copyto(V, chunk.T)
+    return ws, V, np.einsum("ij,ij->j", V, V, out=ws[12 + m])
+
+
 def rotation_rows(x, y, z, a, b, c, out, W):
     """Write R = c I + a [k]_x + b k k^T into ``out`` (n, 9), k = (x, y, z) rows (n,).
 

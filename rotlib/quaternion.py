@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from ._backend import SCALAR, VECTOR, chunks, finite_scalars, is_scalar, real_array
-from ._rodrigues import rotation_rows, sin_vers, workspace
+from ._rodrigues import rotation_rows, sin_vers, vector_rows
 from .so3 import DEFAULT_TOL, NotARotationError, apply_to_rotations
 
 
@@ -94,13 +94,10 @@ def quaternion_to_matrix(q):
     flat = q.reshape(-1, 4)
     out = np.empty((flat.shape[0], 9))
     for part in chunks(flat.shape[0]):
-        chunk = flat[part]
-        if not len(chunk):                               # an empty batch
+        rows = vector_rows(flat[part])                   # c: (4, n), contiguous rows
+        if rows is None:                                 # an empty batch
             continue
-        ws = workspace(len(chunk))
-        c = ws[12:16]
-        np.copyto(c, chunk.T)                       # (4, n): contiguous rows
-        n2 = np.einsum("ij,ij->j", c, c, out=ws[16])
+        ws, c, n2 = rows
         if not (n2.min() > 1e-300 and n2.max() < 1e300):   # zero, or squares out of range
             c = _rescaled(c, S, part.start)
             n2 = np.einsum("ij,ij->j", c, c)
@@ -331,13 +328,10 @@ def rotvec_to_matrix(w):
     out = np.empty((flat.shape[0], 9))
     with np.errstate(over="ignore"):                      # huge vectors: recomputed by hypot
         for part in chunks(flat.shape[0]):
-            chunk = flat[part]
-            if not len(chunk):                            # an empty batch
+            rows = vector_rows(flat[part])                # n2 = θ²
+            if rows is None:                              # an empty batch
                 continue
-            ws = workspace(len(chunk))
-            K = ws[12:15]
-            np.copyto(K, chunk.T)                    # contiguous rows
-            n2 = np.einsum("ij,ij->j", K, K, out=ws[15])  # θ²
+            ws, K, n2 = rows
             theta = np.sqrt(n2, out=ws[16])
             if not theta.max() < 1e150:                   # squares overflowed: the long way
                 theta = np.hypot(np.hypot(K[0], K[1]), K[2])
