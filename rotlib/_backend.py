@@ -133,6 +133,14 @@ def _has_bool(nested):
     return False
 
 
+def at_index(S, flat_index):
+    """" at index (i, j, ...)" of sample `flat_index` in a batch of shape `S` (for error
+    messages), or "" for a single sample."""
+    if S == ():
+        return ""
+    return f" at index {tuple(int(i) for i in np.unravel_index(flat_index, S))}"
+
+
 def precision_hint(dtype, err):
     """For a rotation rejected at ``max |R^T R - I| = err``: a suggested tol if the input's
     dtype is coarser than float64 and its rounding could explain ``err``, else ''."""

@@ -17,7 +17,6 @@ import threading
 import numpy as np
 
 from ._backend import CHUNK
-
 from ._compiled import COMPILED
 from ._compiled import axis_angle_rows as compiled_axis_angle
 from ._compiled import rotation_rows as _compiled
@@ -112,12 +111,10 @@ def half_angle_tan(theta, out):
     return np.tan(out, out=out)
 
 
-def sin_vers(theta, W, t=None):
-    """(s_θ, v_θ = 1 - c_θ, c_θ) of a row of angles, in rows 0-2 of the scratch ``W``
-    (``t``: tan(θ/2) already in ``W[0]``, from :func:`half_angle_tan`)."""
+def sin_vers(theta, W, t):
+    """(s_θ, v_θ = 1 - c_θ, c_θ) of a row of angles, in rows 0-2 of the scratch ``W``, from
+    ``t = tan(θ/2)`` already in ``W[0]`` (:func:`half_angle_tan`; None: from sin and cos)."""
     s, v, c = W[0], W[1], W[2]
-    if t is None:
-        t = half_angle_tan(theta, s)
     if t is None:                                       # huge angles: exact reduction
         np.sin(np.multiply(theta, 0.5, out=c), out=s)   # sin θ/2
         np.multiply(s, s, out=v)

@@ -14,8 +14,8 @@ import sys
 
 import numpy as np
 
-from ._backend import (SCALAR, SCALAR_TYPES, VECTOR, angles, chunks, finite_scalars,
-                       is_scalar, real_array)
+from ._backend import (SCALAR, SCALAR_TYPES, VECTOR, angles, at_index, chunks,
+                       finite_scalars, is_scalar, real_array)
 from ._rodrigues import (compiled_axis_angle, half_angle_tan, rotation_rows, sin_vers,
                          workspace)
 from .so3 import DEFAULT_TOL, apply_to_rotations
@@ -44,18 +44,14 @@ def _axis_components(k):
             finite = finite_scalars((x, y, z), "axis")
         elif not np.isfinite(k).all():
             bad = ~np.isfinite(k).all(axis=-1)
-            raise ValueError(f"axis contains non-finite values at index "
-                             f"{_index(bad)} ({int(bad.sum())} of {bad.size} axes)")
+            raise ValueError(f"axis contains non-finite values"
+                             f"{at_index(bad.shape, int(np.argmax(bad)))} "
+                             f"({int(bad.sum())} of {bad.size} axes)")
         else:
             return k
     if not finite:
         raise ValueError("axis contains non-finite values")
     return x, y, z
-
-
-def _index(mask):
-    """The index (a tuple) of the first True of a boolean array."""
-    return tuple(int(i) for i in np.unravel_index(int(np.argmax(mask)), mask.shape))
 
 
 def _unit(m, x, y, z):
@@ -101,10 +97,9 @@ def _rodrigues_rows(k, t, out, shape=None):
         if not (low >= sys.float_info.min and high < math.inf):
             zero = ~K.any(axis=0)
             if zero.any():
-                i = part.start + int(np.argmax(zero))
-                where = tuple(int(j) for j in np.unravel_index(i, shape)) if shape else ()
-                raise ValueError(f"axis must be non-zero at index {where}: a zero vector "
-                                 "defines no rotation axis")
+                where = at_index(shape or (), part.start + int(np.argmax(zero)))
+                raise ValueError(f"axis must be non-zero{where}: a zero vector defines no "
+                                 "rotation axis")
             x, y, z = _unit(VECTOR, x, y, z)           # tiny or huge axes: rescaled
         elif not (abs(low - 1.0) <= 4e-16 and abs(high - 1.0) <= 4e-16):
             s /= np.sqrt(n2, out=ws[16])               # s_θ / |k| and vers θ / |k|²

@@ -16,8 +16,8 @@ import math
 
 import numpy as np
 
-from ._backend import SCALAR, VECTOR, chunks, finite_scalars, is_scalar, real_array
-from ._rodrigues import rotation_rows, sin_vers, vector_rows
+from ._backend import SCALAR, VECTOR, at_index, chunks, finite_scalars, is_scalar, real_array
+from ._rodrigues import half_angle_tan, rotation_rows, sin_vers, vector_rows
 from .so3 import DEFAULT_TOL, NotARotationError, apply_to_rotations
 
 
@@ -113,8 +113,7 @@ def _rescaled(c, S, start):
     """Quaternions (4, n) divided by their largest component; ValueError for a zero one."""
     scale = np.abs(c).max(axis=0)
     if not scale.min() > 0:
-        i = start + int(np.argmin(scale))
-        where = f" at index {tuple(int(j) for j in np.unravel_index(i, S))}" if S else ""
+        where = at_index(S, start + int(np.argmin(scale)))
         raise ValueError(f"quaternion must be non-zero{where}: the zero quaternion is no "
                          "rotation")
     return c / scale
@@ -336,7 +335,7 @@ def rotvec_to_matrix(w):
             if not theta.max() < 1e150:                   # squares overflowed: the long way
                 theta = np.hypot(np.hypot(K[0], K[1]), K[2])
                 n2 = theta * theta
-            s, v, c = sin_vers(theta, ws[9:12])
+            s, v, c = sin_vers(theta, ws[9:12], half_angle_tan(theta, ws[9]))
             if theta.min() > 0:                           # R = c I + (s/θ) [w]x + (v/θ²) w w^T
                 s /= theta
                 v /= n2

@@ -9,7 +9,8 @@ import math
 import numpy as np
 
 from . import _compiled as compiled
-from ._backend import SCALAR, VECTOR, InputTypeError, chunks, precision_hint, real_array
+from ._backend import (SCALAR, VECTOR, InputTypeError, at_index, chunks, precision_hint,
+                       real_array)
 
 #: Default tolerance on ``max |R^T R - I|``: loose enough for matrices a notebook computes
 #: (products carry ~1e-16 noise per entry), tight enough to reject rounded hand-typed ones.
@@ -140,15 +141,9 @@ def _raise_for_batch(r, err, det, tol, start, S, dtype):
     if not finite.all():
         i = int(np.argmin(finite))
         raise NotARotationError("not a rotation matrix: contains non-finite values"
-                                f"{_where(S, start + i)}")
+                                f"{at_index(S, start + i)}")
     i = int(np.argmax(err)) if err.max() > tol else int(np.argmin(det))
-    _raise_if_bad(float(err[i]), float(det[i]), tol, _where(S, start + i), dtype)
-
-
-def _where(S, flat_index):
-    if S == ():
-        return ""
-    return f" at index {tuple(int(i) for i in np.unravel_index(flat_index, S))}"
+    _raise_if_bad(float(err[i]), float(det[i]), tol, at_index(S, start + i), dtype)
 
 
 def _raise_if_bad(err, det, tol, where, dtype=None):
