@@ -1,9 +1,9 @@
 """The course's two commands: ``python3 run.py lab`` opens it, ``python3 run.py test`` tests it.
 
-Both first make sure ``.venv/`` holds exactly what ``environment.txt`` pins: the environment is
-created and installed on the first run, and again only when ``environment.txt``,
-``pyproject.toml``, ``setup.py`` or rotlib's C loop changed since the last successful install
-(their hash is kept in
+Both first make sure ``.venv/`` holds what ``environment.txt`` pins for them (``lab``: its
+[course] section; ``test``: [course] and [test]): the environment is created and installed on
+the first run, and again only when ``environment.txt``, ``pyproject.toml``, ``setup.py`` or
+rotlib's C loop changed since the last successful install (their hash is kept in
 ``.venv/environment.sha256``). A relaunch therefore starts JupyterLab in seconds instead of
 re-running pip. Everything after the command word is passed on, to ``jupyter lab`` or to
 ``pytest`` (``python3 run.py test tests/test_basic.py -n 0``).
@@ -36,36 +36,61 @@ def venv_python(venv=VENV):
     return venv / scripts / ("python.exe" if os.name == "nt" else "python")
 
 
-def environment_hash(root=ROOT):
-    """SHA-256 of the files that decide what is installed."""
-    digest = hashlib.sha256()
+SECTIONS = {"lab": ("course",), "test": ("course", "test")}
+"""The sections of ``environment.txt`` each command needs: a learner's first start installs the
+course alone; the test tools come with the first ``run.py test``."""
+
+
+def requirements(sections, root=ROOT):
+    """The lines of ``environment.txt`` in `sections` (``# [name]`` starts a section)."""
+    chosen, section = [], None
+    for line in (root / "environment.txt").read_text().splitlines():
+        header = line.strip()
+        if header.startswith("# [") and header.endswith("]"):
+            section = header[3:-1]
+        elif section in sections and line.split("#", 1)[0].strip():
+            requirement = line.split("#", 1)[0].strip()
+            # the list is read from inside the environment: the checkout by its full path
+            chosen.append(f"-e {root}" if requirement == "-e ." else requirement)
+    return chosen
+
+
+def environment_hash(root=ROOT, sections=SECTIONS["test"]):
+    """SHA-256 of what decides what is installed: the files, and the sections asked for."""
+    digest = hashlib.sha256(" ".join(sections).encode() + b"\0")
     for name in ENVIRONMENT_FILES:
         digest.update(name.encode() + b"\0" + (root / name).read_bytes() + b"\0")
     return digest.hexdigest()
 
 
-def environment_is_current(root=ROOT, venv=VENV):
-    """True when ``venv`` was installed, completely, from the current environment files."""
+def environment_is_current(root=ROOT, venv=VENV, sections=SECTIONS["test"]):
+    """True when ``venv`` was installed, completely, from the current environment files, with
+    at least `sections` (an environment with the test tools serves the lab too)."""
     stamp = venv / STAMP
-    return (venv_python(venv).is_file() and stamp.is_file()
-            and stamp.read_text().strip() == environment_hash(root))
+    if not (venv_python(venv).is_file() and stamp.is_file()):
+        return False
+    installed = stamp.read_text().split()
+    return any(environment_hash(root, SECTIONS[name]) in installed
+               for name in SECTIONS if set(sections) <= set(SECTIONS[name]))
 
 
-def ensure_environment(root=ROOT, venv=VENV):
-    """Create ``venv`` and install ``environment.txt`` into it, unless it is already current.
+def ensure_environment(root=ROOT, venv=VENV, sections=SECTIONS["test"]):
+    """Create ``venv`` and install `sections` of ``environment.txt`` into it, unless it is
+    already current.
 
     The stamp is written only after pip succeeded, so an interrupted install is redone.
     """
-    if environment_is_current(root, venv):
+    if environment_is_current(root, venv, sections):
         return
-    print(f"run.py: installing environment.txt into {venv.name}/ "
-          "(first run or changed pins; a few minutes)", flush=True)
+    print(f"run.py: installing [{'] ['.join(sections)}] of environment.txt into {venv.name}/ "
+          "(first run or changed pins; a minute or two)", flush=True)
     if not venv_python(venv).is_file():
         subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    wanted = venv / "requirements.txt"  # inside the environment: the checkout stays clean
+    wanted.write_text("\n".join(requirements(sections, root)) + "\n")
     subprocess.run([str(venv_python(venv)), "-m", "pip", "install", "--disable-pip-version-check",
-                    "-r", str(root / "environment.txt")], check=True, cwd=root,
-                   stdin=subprocess.DEVNULL)
-    (venv / STAMP).write_text(environment_hash(root) + "\n")
+                    "-r", str(wanted)], check=True, cwd=root, stdin=subprocess.DEVNULL)
+    (venv / STAMP).write_text(environment_hash(root, sections) + "\n")
 
 
 def is_root():
@@ -125,7 +150,7 @@ def main(argv):
     if not argv or argv[0] not in ("lab", "test"):
         raise SystemExit(__doc__.split("\n\n", 1)[0] + "\nusage: python3 run.py lab|test [ARGS...]")
     name, extra = argv[0], argv[1:]
-    ensure_environment()
+    ensure_environment(sections=SECTIONS[name])
     os.chdir(ROOT)  # JupyterLab serves, and pytest collects, the course folder
     line = command(name, extra)
     if os.name == "nt":  # no exec on Windows: wait and pass the exit status on

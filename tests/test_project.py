@@ -80,6 +80,49 @@ def test_environment_is_reinstalled_only_when_its_files_change(tmp_path, monkeyp
     assert len(installs) == 2
 
 
+def test_the_lab_installs_the_course_and_the_tests_add_their_tools(tmp_path, monkeypatch):
+    root, venv = fake_course(tmp_path)
+    (root / "environment.txt").write_text(
+        "# [course]\nnumpy==2  # a note\n-e .\n# [test]\npytest==9\n")
+    assert run.requirements(("course",), root) == ["numpy==2", f"-e {root}"]
+    assert run.requirements(("course", "test"), root)[-1] == "pytest==9"
+    installed = []
+    monkeypatch.setattr(run.subprocess, "run", lambda line, **kw: installed.append(
+        (venv / "requirements.txt").read_text().split()))
+    run.ensure_environment(root, venv, run.SECTIONS["lab"])
+    assert installed == [["numpy==2", "-e", str(root)]]        # no test tools for a learner
+    assert not run.environment_is_current(root, venv, run.SECTIONS["test"])
+    run.ensure_environment(root, venv, run.SECTIONS["test"])
+    assert installed[-1][-1] == "pytest==9"
+    run.ensure_environment(root, venv, run.SECTIONS["lab"])   # the test environment serves the lab
+    assert len(installed) == 2
+
+
+def test_the_course_section_holds_what_the_lessons_import():
+    course = {r.split("==")[0].lower() for r in run.requirements(("course",))}
+    for name in ("numpy", "sympy", "matplotlib", "jupyterlab", "ipykernel", "ipywidgets",
+                 "nbformat", "nbclient"):
+        assert name in course, name
+    for name in ("pytest", "hypothesis", "playwright", "nbval"):
+        assert name not in course, name
+    imported = set()
+    for path in sorted((ROOT / "notebooks").glob("*.ipynb")):
+        imported |= set(re.findall(r"(?:from|import) (scipy|transforms3d|pytest|hypothesis)\b",
+                                   path.read_text()))
+    assert imported <= course, imported - course
+
+
+def test_the_repository_tracks_no_link_that_leaves_it():
+    import subprocess
+    listed = subprocess.run(["git", "ls-files", "-s"], cwd=ROOT, capture_output=True,
+                            text=True, check=True).stdout.splitlines()
+    for line in listed:
+        mode, _, _, path = line.split(None, 3)
+        if mode == "120000":
+            target = (ROOT / path).parent / (ROOT / path).readlink()
+            assert ROOT.resolve() in target.resolve().parents, f"{path} -> {target}"
+
+
 def test_a_failed_install_is_redone(tmp_path, monkeypatch):
     root, venv = fake_course(tmp_path)
 

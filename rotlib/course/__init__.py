@@ -8,6 +8,6 @@
 - :mod:`.report`   what the teacher and the students read: grades.csv, feedback, Gradescope.
 
 Imports run one way, down this list's stages (report never imports grade; execute never
-imports grade). Needs nbformat, nbclient, nbval and pytest (see environment.txt); the numeric
+imports grade). Needs nbformat and nbclient (see environment.txt); the numeric
 core never imports this package.
 """
