@@ -52,3 +52,14 @@ def pytest_terminal_summary(terminalreporter):
         terminalreporter.section("browser screenshots")
         for path in dict.fromkeys(paths):
             terminalreporter.write_line(path)
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config, items):
+    """Two workers share the suite by groups (``--dist loadgroup``): a notebook's cells, and
+    a test module, stay together on one worker (nbval runs a notebook's cells in one kernel,
+    and a module's fixtures are built once); a module that marks its tests with groups of its
+    own (``pytest.mark.xdist_group``) is split along them instead."""
+    for item in items:
+        if not any(True for _ in item.iter_markers("xdist_group")):
+            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::", 1)[0]))
