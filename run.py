@@ -11,6 +11,7 @@ re-running pip. Everything after the command word is passed on, to ``jupyter lab
 Standard library only: this file runs with any Python 3 before the environment exists.
 """
 import hashlib
+import json
 import os
 import pathlib
 import subprocess
@@ -28,6 +29,10 @@ FIRST_LESSON = "notebooks/01_fixed_vs_current_frame.ipynb"
 LESSON_URL = f"/lab/tree/{FIRST_LESSON}?file-browser-path=/"
 START_PATH = "/course"
 EXTENSION = pathlib.Path(__file__).stem  # this file, imported by the server from the course folder
+# JupyterLab settings of the course's lab, as defaults of the environment (not the user's home):
+# no "Would you like to get notified about official Jupyter news?" over every lesson
+LAB_SETTINGS = {"@jupyterlab/apputils-extension:notification": {"fetchNews": "false",
+                                                                  "checkForUpdates": False}}
 
 
 def venv_python(venv=VENV):
@@ -66,6 +71,24 @@ def ensure_environment(root=ROOT, venv=VENV):
                     "-r", str(root / "environment.txt")], check=True, cwd=root,
                    stdin=subprocess.DEVNULL)
     (venv / STAMP).write_text(environment_hash(root) + "\n")
+
+
+def install_lab_settings(venv=VENV):
+    """Write ``LAB_SETTINGS`` into the environment's JupyterLab ``overrides.json``.
+
+    JupyterLab reads ``{prefix}/share/jupyter/lab/settings/overrides.json`` as the defaults of
+    every user of that environment; a setting a user changes still wins. Other plugins' entries
+    already there are kept.
+    """
+    path = venv / "share" / "jupyter" / "lab" / "settings" / "overrides.json"
+    try:
+        settings = json.loads(path.read_text())
+    except (OSError, ValueError):
+        settings = {}
+    for plugin, values in LAB_SETTINGS.items():
+        settings[plugin] = {**settings.get(plugin, {}), **values}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(settings, indent=2) + "\n")
 
 
 def is_root():
@@ -126,6 +149,7 @@ def main(argv):
         raise SystemExit(__doc__.split("\n\n", 1)[0] + "\nusage: python3 run.py lab|test [ARGS...]")
     name, extra = argv[0], argv[1:]
     ensure_environment()
+    install_lab_settings()   # the browser tests start the lab from this environment too
     os.chdir(ROOT)  # JupyterLab serves, and pytest collects, the course folder
     line = command(name, extra)
     if os.name == "nt":  # no exec on Windows: wait and pass the exit status on
