@@ -80,7 +80,7 @@ def test_solutions_pass_and_classmates_fail(path):
         nb.cells.insert(check + 1, classmates[check])
     NotebookClient(nb, timeout=60, kernel_name="python3",
                    resources={"metadata": {"path": str(path.parent)}}).execute()
-    checks = [c for c in nb.cells if c.cell_type == "code" and c.source.startswith("check_")]
+    checks = [c for c in nb.cells if c.cell_type == "code" and re.search(r"^check_", c.source, re.M)]
     for cell in checks:
         verdict = stream_text(cell)
         if "classmate_T" in cell.source:

@@ -8,6 +8,7 @@ The gimbal-lock explorer and accuracy plots live in ``rotlib.plot.gimbal`` and
 from rotlib.plot.animation import animate_sequence, animation_html, animation_png
 from rotlib.plot.frames import (draw_frame, new_axes3d, new_figure, plot_fixed_vs_current,
                                 plot_sequence)
+from rotlib.plot.paths import animate_paths, plot_tip_paths
 
 __all__ = ["draw_frame", "new_axes3d", "new_figure", "plot_sequence", "plot_fixed_vs_current",
-           "animate_sequence", "animation_html", "animation_png"]
+           "animate_sequence", "animation_html", "animation_png", "animate_paths", "plot_tip_paths"]
