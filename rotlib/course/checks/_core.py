@@ -66,7 +66,7 @@ MISTAKES = {
                   "R^T undoes R; check which of the two the question asks for."),
     "not_inverted": ("Your answer is the rotation itself, not its inverse.",
                      "the rotation that undoes R is its inverse, the transpose R^T."),
-    "rounded": ("Your answer agrees with the right one to about 3 decimals only: it looks "
+    "rounded": ("Your answer agrees with the right one to about {detail} only: it looks "
                 "rounded.", "use the exact values (the variables, np.pi, full-precision "
                             "results), not numbers copied from a printout."),
     "inaccurate": ("Your function is not accurate enough: the round trip (the forward map of "
@@ -156,6 +156,34 @@ MISTAKES = {
                  "if q0 . q1 < 0, use -q1: q and -q are the same rotation."),
     "t_reversed": ("Your answer is at 1 - t: it starts from R1.",
                    "at t = 0 slerp gives R0, at t = 1 R1."),
+    # the checks' second pass: quaternions, singular cases, frames
+    "scalar_reversed": ("Your quaternion is reversed (q[::-1]): {detail}.",
+                        "moving the scalar to the other end keeps x, y, z in their order: "
+                        "q[[3, 0, 1, 2]] or q[[1, 2, 3, 0]]."),
+    "conjugate": ("Your quaternion is the conjugate (w, -x, -y, -z): the inverse rotation, R^T "
+                  "where R was asked.", "for R_k,theta the vector part is +k sin(theta/2); "
+                                        "check the sign of the angle and of each step."),
+    "quaternion_axis_raw": ("Your quaternion uses the axis without normalizing it first.",
+                            "q = (cos(theta/2), k sin(theta/2)) needs |k| = 1: use k / |k|."),
+    "trig_of_degrees": ("Your answer takes the cosine and sine of an angle in degrees: numpy's "
+                        "trigonometric functions work in radians.",
+                        "convert the angle with np.radians (np.deg2rad) before halving it."),
+    "elementwise_product": ("Your quaternion is the element-wise product of the quaternions "
+                            "(numpy's *), not their Hamilton product.",
+                            "pq = (pw qw - pv . qv, pw qv + qw pv + pv x qv): "
+                            "rl.quaternion_multiply(p, q) computes it."),
+    "half_turn_unhandled": ("Your function fails at {detail}.",
+                            "there 4 w^2 = 1 + tr R is 0 and dividing by 4 w fails: start "
+                            "from the largest of 4 w^2, 4 x^2, 4 y^2, 4 z^2 (one is at least "
+                            "1) and divide by that one."),
+    "singular_theta": ("Your theta is {detail}.",
+                       "r33 = cos(theta): +1 is theta = 0, where only phi + psi is "
+                       "determined, -1 is theta = pi, where only phi - psi is."),
+    "quadrant_lost": ("Some of your angles are off by pi: np.arctan(y / x) loses the quadrant "
+                      "(its angles lie in (-pi/2, pi/2) only).",
+                      "use np.arctan2(y, x), which reads the signs of y and x separately."),
+    "wrong_frame": ("Your answer is {detail}, not the orientation of B relative to A.",
+                    "R^A_B = (R^0_A)^T R^0_B: undo A's orientation first, then apply B's."),
     "wrong": ("This is not the right answer yet.", "{detail}"),
 }
 

@@ -7,7 +7,7 @@ from collections import Counter
 
 import numpy as np
 
-from . import _collect
+from . import _collect, ladders
 from ..author.variants import literal
 from ._core import (Raised, Verdict, correct, decode, parse_emitted, raised_name, register,
                     wrong)
@@ -20,8 +20,8 @@ NOT_EVALUATED = Verdict(0.0, "✘ Your answer could not be evaluated: nothing wa
                              "(did an earlier cell fail or hang?).", "not_evaluated")
 
 
-GENERIC = {None, "wrong", "not_finite", "raised", "singular_unhandled", "not_a_rotation",
-           "not_evaluated"}
+GENERIC = {None, "wrong", "not_finite", "raised", "singular_unhandled", "half_turn_unhandled",
+           "not_a_rotation", "not_evaluated"}
 """Mistakes that a function failing only in the singular cases makes there (or in any exactly
 singular one): then the singular case is the news. A named mistake (an axis not normalized,
 the other branch) is named instead, whichever cases show it, so that the self-check's public
@@ -72,14 +72,17 @@ class FunctionChecker(ValueChecker):
     ``describe_case(x, kwargs, **problem)`` gives ``(text, category)``: the kind of input, named
     in the feedback when a call on it fails ("theta = pi", with "on branch -1" if only that
     call failed; never its values), and ``None``, ``"singular"`` or ``"near"`` (singular
-    cases are described by ``singular_text(**problem)``); ``unpack``: call ``f(*x)``.
+    cases are described by ``singular_text(**problem)``, and named by ``singular_code``);
+    ``unpack``: call ``f(*x)``.
     """
     is_function = True
 
     def __init__(self, diagnose_case, public_inputs, singular_text=lambda **p: "",
                  describe_case=lambda x, kw, **p: (None, None), call_kwargs=lambda **p: [{}],
-                 unpack=False, handles_errors=False, name=None):
+                 unpack=False, handles_errors=False, name=None,
+                 singular_code="singular_unhandled"):
         super().__init__(diagnose_case, name)
+        self.singular_code = singular_code
         self.handles_errors = handles_errors
         self.public_inputs, self.describe_case = public_inputs, describe_case
         self.singular_text, self.call_kwargs, self.unpack = singular_text, call_kwargs, unpack
@@ -145,7 +148,7 @@ class FunctionChecker(ValueChecker):
             verdict = next(v for v, _ in failed if v.mistake == code)
             if n_ok and all(category for _, (_, category) in failed) and (code in GENERIC or any(
                     c == "singular" and v.mistake in GENERIC for v, (_, c) in failed)):
-                verdict = wrong("singular_unhandled", singular_text)
+                verdict = wrong(self.singular_code, singular_text)
         names = _failing_kinds(verdicts, kinds, calls)
         head = f"{n_ok} of {len(verdicts)} test cases pass" + \
             (f" (failing: {'; '.join(names)})" if names else "")
@@ -203,6 +206,7 @@ def _report(checker, answer, problem, forbid):
         return
     try:
         verdict = selfcheck.self_check(checker, answer, problem, forbid)
+        verdict = ladders.climb(verdict, checker.name, problem.get("convention"))
     except Exception as exc:  # pragma: no cover - a checker bug, reported, not raised
         verdict = selfcheck.checker_failed(exc)
     print(verdict.message + "\n", end="", flush=True)   # one write: one stream output

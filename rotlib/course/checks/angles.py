@@ -16,6 +16,8 @@ import rotlib as rl
 
 from ._core import ROUNDED_TOL, SIGN_TOL, as_array, close, correct, wrap, wrong, Raised
 from ._kinds import function_checker, value_checker
+from ._rounding import rounded
+from . import ladders
 
 FORWARD = {"zyz": rl.zyz_to_matrix, "rpy": rl.rpy_to_matrix}
 SINGULAR_TEXT = {"zyz": "theta = 0 or pi, where r13 = r23 = 0",
@@ -104,6 +106,20 @@ def _sign_text(subset, convention):
 
 
 FLIPS = [(1,), (0,), (2,), (0, 2), (0, 1), (1, 2), (0, 1, 2)]
+SHIFTS = [(0,), (1,), (2,), (0, 1), (1, 2), (0, 2), (0, 1, 2)]
+
+
+def _quadrant_lost(a, R, fwd, degrees):
+    """Would ``a`` be right with pi added to some of its angles, each of them in arctan's
+    range [-pi/2, pi/2]? np.arctan(y / x) returns the angle of arctan2(y, x) minus pi (or
+    plus pi) whenever x < 0."""
+    half = 180.0 if degrees else math.pi
+    for subset in SHIFTS:
+        b = a.copy()
+        b[list(subset)] += half
+        if np.all(np.abs(a[list(subset)]) <= half / 2 + SIGN_TOL) and close(fwd(b), R):
+            return True
+    return False
 
 
 def _regular_mistake(a, R, fwd, convention, branch, degrees):
@@ -114,22 +130,53 @@ def _regular_mistake(a, R, fwd, convention, branch, degrees):
         return wrong("transpose", "these are the angles of R^T, not of R")
     if _atan2_swapped(a, R, fwd, degrees):
         return wrong("atan2_swapped")
+    if _quadrant_lost(a, R, fwd, degrees):   # before the branch: both can add pi to phi, psi
+        return wrong("quadrant_lost")
     if branch and close(fwd(_theta_to_other_branch(a, convention, degrees)), R):
         return wrong("branch_theta_only")
     subset = next((s for s in FLIPS if close(fwd(_flipped(a, s)), R)), None)
     return wrong("sign_error", _sign_text(subset, convention)) if subset else None
 
 
-def _singular_mistake(a, R, fwd, convention):
+def _other_singular_end(a, R, convention, degrees):
+    """The text for ZYZ angles ``a`` whose theta is the other singular case than the
+    singular ``R``'s (theta = 0 for r33 = -1, or theta = pi for r33 = +1), else None."""
+    cos_theta = math.cos(math.radians(a[1]) if degrees else a[1])
+    if convention != "zyz" or abs(abs(cos_theta) - 1) > 1e-6 or cos_theta * R[2, 2] > 0:
+        return None
+    return (f"{'0' if cos_theta > 0 else 'pi'}, but r33 = {R[2, 2]:+.0f} here: R is the "
+            "other singular case")
+
+
+def _combination_swapped(a, R, convention, both, degrees):
+    """Do ``a``'s angles give the determined combination ``both`` (phi + psi or phi - psi)
+    of the singular ``R`` as pi/2 minus the right one, up to signs: the text's Atan2(x, y)
+    typed as arctan2(x, y) (with or without the minus sign that the combination takes)?"""
+    ar = np.radians(a) if degrees else a
+    combination = ar[0] + ar[2] if both == "phi + psi" else ar[0] - ar[2]
+    quarter = math.pi / 2
+    for right in (quarter - combination, quarter + combination, -quarter - combination,
+                  combination - quarter):
+        if close(FORWARD[convention](right, ar[1], 0.0), R):   # phi = right, psi = 0
+            return True
+    return False
+
+
+def _singular_mistake(a, R, fwd, convention, degrees=False):
     """The named mistake of angles ``a`` of a singular ``R`` (only theta and one combination
     of phi and psi are determined there), or None."""
     _, where = singular_distance(R, convention)
     both = "phi - psi" if where in ("theta = pi", "pitch theta = pi/2") else "phi + psi"
+    other_end = _other_singular_end(a, R, convention, degrees)
+    if other_end:
+        return wrong("singular_theta", other_end)
     for subset in [(0, 2)] + [s for s in FLIPS if s != (0, 2)]:
         if close(fwd(_flipped(a, subset)), R):
             text = (f"at {where} only {both} is determined, and yours has the wrong sign"
                     if subset == (0, 2) else _sign_text(subset, convention))
             return wrong("sign_error", text)
+    if _combination_swapped(a, R, convention, both, degrees):
+        return wrong("atan2_swapped")
     return None
 
 
@@ -151,12 +198,14 @@ def diagnose_angles(value, R, convention="zyz", branch=None, degrees=False):
         if branch and distance >= NEAR and not _on_branch(a, convention, branch, degrees):
             return wrong("other_branch", f"{BRANCH_TEXT[convention, branch]} was asked")
         return correct()
-    if close(fwd(a), R, ROUNDED_TOL):
-        return wrong("rounded")
+    looks_rounded = rounded(a, lambda tol: close(fwd(a), R, tol),
+                            3 * (math.pi / 180 if degrees else 1))
+    if looks_rounded:
+        return looks_rounded
     if close(fwd(a, not degrees), R):
         return wrong("radians_for_degrees") if degrees else \
             wrong("degrees_for_radians", "numpy's trigonometric functions work in radians")
-    mistake = _singular_mistake(a, R, fwd, convention) if distance < NEAR else \
+    mistake = _singular_mistake(a, R, fwd, convention, degrees) if distance < NEAR else \
         _regular_mistake(a, R, fwd, convention, branch, degrees)
     if mistake:
         return mistake
@@ -176,9 +225,21 @@ def _pair(value):
     return k, theta, bad or bad2
 
 
+def _frame_mistake(M, frames):
+    """What the rotation ``M`` is instead of R^A_B = A^T B, ``frames`` = (A, B) the
+    orientations of frames A and B in frame 0, or None."""
+    A, B = (np.asarray(F, dtype=float) for F in frames)
+    others = [(B @ A.T, "the rotation R^0_B (R^0_A)^T: the turn from A to B written in frame 0"),
+              (A @ B.T, "the rotation R^0_A (R^0_B)^T: the turn from B to A written in frame 0"),
+              (B, "the orientation of B in frame 0 (R^0_B alone)")]
+    return next((text for other, text in others if close(M, other)), None)
+
+
 @value_checker
-def diagnose_axis_angle(value, R, degrees=False):
-    """An axis-angle pair (k, theta) of ``R``, k a unit vector; radians unless ``degrees``."""
+def diagnose_axis_angle(value, R, degrees=False, frames=None):
+    """An axis-angle pair (k, theta) of ``R``, k a unit vector; radians unless ``degrees``.
+    ``frames`` (A, B): ``R`` is A^T B, the orientation of frame B relative to frame A, and
+    the answers of the wrong products are named."""
     k, theta, bad = _pair(value)
     if bad:
         return bad
@@ -194,13 +255,18 @@ def diagnose_axis_angle(value, R, degrees=False):
             return correct()
         return wrong("singular_unhandled", SINGULAR_TEXT["axis_angle"]) if near \
             else wrong("axis_not_unit")
-    if close(fwd(), R, ROUNDED_TOL) and abs(norm - 1) <= ROUNDED_TOL:
-        return wrong("rounded")
+    looks_rounded = rounded(np.append(k, theta), lambda tol: close(fwd(), R, tol)
+                            and abs(norm - 1) <= max(tol, ROUNDED_TOL), 4)
+    if looks_rounded:
+        return looks_rounded
     if close(fwd(not degrees), R):
         return wrong("radians_for_degrees") if degrees else \
             wrong("degrees_for_radians", "numpy's arccos returns radians")
     if close(fwd(), R.T):
         return wrong("transpose", "(k, -theta) and (-k, theta) describe R^T")
+    frame = _frame_mistake(fwd(), frames) if frames is not None else None
+    if frame:
+        return wrong("wrong_frame", frame)
     if near:
         return wrong("singular_unhandled", SINGULAR_TEXT["axis_angle"])
     return wrong("wrong", "theta comes from the trace of R, k from its antisymmetric part.")
@@ -218,8 +284,9 @@ def diagnose_rotation_angle(value, R, degrees=False):
     off = lambda deg: abs(abs(wrap(math.radians(t) if deg else float(t))) - theta)  # noqa: E731
     if off(degrees) <= 1e-6:
         return correct()
-    if off(degrees) <= ROUNDED_TOL:
-        return wrong("rounded")
+    looks_rounded = rounded(t, lambda tol: off(degrees) <= tol, math.pi / 180 if degrees else 1)
+    if looks_rounded:
+        return looks_rounded
     if off(not degrees) <= 1e-6:
         return wrong("radians_for_degrees") if degrees else \
             wrong("degrees_for_radians", "numpy's arccos returns radians")
@@ -248,7 +315,8 @@ def public_rotations(convention):
     def kt(k, theta):
         return rl.axis_angle_to_matrix(k, 0.4) @ rl.axis_angle_to_matrix(k, theta - 0.4)
     singular = {"zyz": [np.eye(3), rl.rotz(0.8), rl.rotz(-2.0) @ RX180,
-                        zyz(0.4, 1e-4, 0.3), zyz(-1.2, pi - 1e-7, 2.1), zyz(2.5, 1e-10, -0.7)],
+                        zyz(0.4, 1e-4, 0.3), zyz(-1.2, pi - 1e-7, 2.1), zyz(2.5, 1e-10, -0.7),
+                        zyz(-0.3, 1e-8, 2.2), zyz(0.9, pi - 1e-9, -1.1)],
                 "rpy": [RY90, RY90 @ rl.rotx(0.6), RY90.T @ rl.rotx(-1.1),
                         rpy(0.3, pi / 2 - 1e-4, 0.2), rpy(-1.0, -pi / 2 + 1e-7, 2.0),
                         rpy(0.8, pi / 2 - 1e-10, -0.4)],
@@ -291,5 +359,6 @@ def diagnose_inverse_function(output, R, kw, convention="zyz", branches=None, br
     if verdict.score == 1.0 or verdict.mistake == "rounded":   # right, but how accurate?
         error = _round_trip_error(output, R, convention, degrees)
         if error > ROUND_TRIP_TOL:
-            return wrong("inaccurate", f"{error:.0e}")
+            return ladders.first_rung(wrong("inaccurate", f"{error:.0e}"),
+                                      "check_inverse_function", convention)
     return verdict

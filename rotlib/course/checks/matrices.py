@@ -5,9 +5,10 @@ import numpy as np
 
 import rotlib as rl
 
-from ._core import (MATRIX_TOL, ROUNDED_TOL, Raised, as_array, close, correct,
+from ._core import (MATRIX_TOL, Raised, as_array, close, correct,
                     raised_name, rotation_defect, wrong)
 from ._kinds import function_checker, value_checker
+from ._rounding import rounded
 
 FLIP = {"fixed": "current", "current": "fixed"}
 
@@ -120,8 +121,9 @@ def _diagnose_matrix(value, steps=None, k=None, theta=None, inverse=False, degre
     target = build(degrees, degrees)
     if close(R, target):
         return correct()
-    if close(R, target, ROUNDED_TOL):
-        return wrong("rounded")
+    looks_rounded = rounded(R, lambda tol: close(R, target, tol))
+    if looks_rounded:
+        return looks_rounded
     if close(R, target.T):
         return wrong("not_inverted") if inverse else \
             wrong("transpose", "you gave R^T where R was asked")
@@ -171,8 +173,9 @@ def diagnose_nearest_rotation(value, M):
     nearest = rl.nearest_rotation(np.asarray(M, dtype=float))
     if close(R, nearest):
         return correct()
-    if close(R, nearest, ROUNDED_TOL):
-        return wrong("rounded")
+    looks_rounded = rounded(R, lambda tol: close(R, nearest, tol))
+    if looks_rounded:
+        return looks_rounded
     defect = rotation_defect(R)
     if defect:
         return wrong("not_a_rotation", defect)

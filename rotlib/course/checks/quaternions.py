@@ -13,6 +13,7 @@ import rotlib as rl
 
 from ._core import MATRIX_TOL, as_array, close, correct, rotation_defect, wrong
 from ._kinds import function_checker, value_checker
+from ._rounding import rounded
 from .matrices import FLIP, _compose
 
 TO_LAST, TO_FIRST = [1, 2, 3, 0], [3, 0, 1, 2]
@@ -29,14 +30,68 @@ def _whole_angle(axis, angle):
     return np.concatenate([[math.cos(angle)], k * math.sin(angle)])
 
 
+REVERSED = {False: "that turns (x, y, z, w) into (w, z, y, x), not (w, x, y, z)",
+            True: "that turns (w, x, y, z) into (z, y, x, w), not (x, y, z, w)"}
+
+
+def _conjugate(q, scalar_last=False):
+    """The conjugate of ``q`` (its vector part negated), in the layout of ``q``."""
+    sign = np.array([-1.0, -1, -1, 1]) if scalar_last else np.array([1.0, -1, -1, -1])
+    return sign * q
+
+
 def _quaternion_mistake(q, expected, scalar_last):
-    """The mistake code (and detail) that q shows against `expected`, or None."""
+    """The mistake code (and detail) that q shows against `expected`, or None: not unit, the
+    scalar on the wrong end, the order reversed (q[::-1] moves the scalar but also swaps x
+    and z), the conjugate (R^T)."""
     norm = float(np.linalg.norm(q))
     if norm > 0 and abs(norm - 1) > MATRIX_TOL and _same_rotation(q / norm, expected):
         return "not_unit_quaternion", f"{norm:.4g}"
     reordered = expected[TO_FIRST] if scalar_last else expected[TO_LAST]
     if _same_rotation(q, reordered):
         return ("scalar_first" if scalar_last else "scalar_last"), ""
+    if _same_rotation(q, reordered[::-1]):
+        return "scalar_reversed", REVERSED[scalar_last]
+    if _same_rotation(q, _conjugate(expected, scalar_last)):
+        return "conjugate", ""
+    return None
+
+
+def _basic_quaternions(steps, degrees):
+    """The quaternion of each step's basic rotation, in order."""
+    basic = {"x": rl.rotx, "y": rl.roty, "z": rl.rotz}
+    return [rl.matrix_to_quaternion(basic[a](t, degrees=degrees)) for a, t, _ in steps]
+
+
+def _steps_mistake(first, steps, degrees):
+    """The mistake of the scalar-first ``first`` for a composition of ``steps``, or None:
+    the element-wise product, the product in the other order, angles read in radians."""
+    product = np.prod(_basic_quaternions(steps, degrees), axis=0)
+    if np.linalg.norm(product) and (_same_rotation(first, product) or
+                                    _same_rotation(first, product / np.linalg.norm(product))):
+        return wrong("elementwise_product")
+    # every frame flipped: the same basic factors, multiplied in the reverse order
+    swapped = rl.matrix_to_quaternion(_compose(steps, degrees, FLIP.get))
+    if _same_rotation(first, swapped):
+        return wrong("product_order", "q p where p q was asked")
+    if degrees and _same_rotation(first, rl.matrix_to_quaternion(_compose(steps, False))):
+        return wrong("trig_of_degrees")
+    return None
+
+
+def _axis_mistake(first, axis, angle, degrees):
+    """The mistake of the scalar-first ``first`` for the rotation by ``angle`` (radians) about
+    ``axis``, or None: the whole angle, the axis not normalized, degrees as radians."""
+    if _same_rotation(first, _whole_angle(axis, angle)):
+        return wrong("half_angle")
+    raw = np.concatenate([[math.cos(angle / 2)], np.asarray(axis, float) * math.sin(angle / 2)])
+    if abs(np.linalg.norm(axis) - 1) > MATRIX_TOL and _same_rotation(first, raw):
+        return wrong("quaternion_axis_raw")
+    if degrees:
+        as_radians = math.degrees(angle)     # the number the student was given
+        if _same_rotation(first, rl.matrix_to_quaternion(
+                rl.axis_angle_to_matrix(axis, as_radians))):
+            return wrong("trig_of_degrees")
     return None
 
 
@@ -61,22 +116,20 @@ def diagnose_quaternion(value, steps=None, axis=None, angle=None, degrees=False,
         expected = expected[TO_LAST]
     if _same_rotation(q, expected):
         return correct()
+    near = rounded(q, lambda tol: close(q, expected, tol) or close(q, -expected, tol))
+    if near:
+        return near
     found = _quaternion_mistake(q, expected, scalar_last)
     if found:
         return wrong(*found)
     first = q[TO_FIRST] if scalar_last else q
-    if steps is None and _same_rotation(first, _whole_angle(axis, angle)):
-        return wrong("half_angle")
-    if steps is not None and len(steps) > 1:
-        # every frame flipped: the same basic factors, multiplied in the reverse order
-        reversed_R = _compose(steps, degrees, FLIP.get)
-        swapped = rl.matrix_to_quaternion(reversed_R)
-        if _same_rotation(first, swapped):
-            return wrong("product_order", "q p where p q was asked")
-    if steps is not None and close(rl.quaternion_to_matrix(first) if np.linalg.norm(first)
-                                   else np.zeros((3, 3)), R.T):
-        return wrong("transpose", "you gave the inverse rotation (the conjugate quaternion)")
-    return wrong("wrong", "q = (cos(theta/2), k sin(theta/2)) for R_k,theta.")
+    mistake = _axis_mistake(first, axis, angle, degrees) if steps is None else \
+        _steps_mistake(first, steps, degrees) if len(steps) > 1 else None
+    if mistake:
+        return mistake
+    return wrong("wrong", "q = (cos(theta/2), k sin(theta/2)) for R_k,theta." if steps is None
+                 else "compose with the Hamilton product, R(p q) = R(p) R(q): a fixed-axis "
+                      "step multiplies on the left, a current-axis step on the right.")
 
 
 def _euler_lerp(R0, R1, t):
@@ -126,6 +179,9 @@ def public_quaternion_inputs():
     return random + [np.eye(3)] + half_turns
 
 
+HALF_TURN_TEXT = "a half turn, where w = 0 and 1 + tr R vanishes"
+
+
 def describe_quaternion_case(R):
     """``(text, category)`` of a test input: a half turn (w = 0: 1 + tr R = 4 w² vanishes and
     the formulas that divide by w fail), one near it, or a general rotation."""
@@ -139,14 +195,14 @@ def describe_quaternion_case(R):
 
 @function_checker(public_inputs=lambda **p: public_quaternion_inputs(),
                   describe_case=lambda R, kw, **p: describe_quaternion_case(R),
-                  singular_text=lambda **p: "a half turn, where w = 0 and 1 + tr R vanishes")
+                  singular_text=lambda **p: HALF_TURN_TEXT, singular_code="half_turn_unhandled")
 def diagnose_quaternion_function(output, R, kw):
     """A function ``f(R)`` returning the unit quaternion (w, x, y, z) of R; q or -q."""
     q, bad = as_array(output, (4,), "4 numbers (a quaternion)")
     if bad:
         return bad
     if not np.all(np.isfinite(q)):
-        return wrong("singular_unhandled", "a half turn, where w = 0 and 1 + tr R vanishes")
+        return wrong("half_turn_unhandled", HALF_TURN_TEXT)
     expected = rl.matrix_to_quaternion(R)
     if _same_rotation(q, expected):
         return correct()
