@@ -378,5 +378,5 @@ R_MIX = rl.compose([("x", 30, "current"), ("z", 45, "current"), ("z", 60, "fixed
 def test_rounded_answers_are_named_without_the_answer(checker, answer, problem):
     from rotlib.course import checks
     printed = verdict_of(getattr(checks, checker), answer, **problem)
-    assert printed.startswith("✘ Your answer agrees with the right one to about 3 decimals")
+    assert re.match(r"✘ Your answer agrees with the right one to about [1-5] decimals? only", printed)
     assert not re.search(r"\d\.\d", printed)

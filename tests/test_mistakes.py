@@ -74,8 +74,64 @@ COMPOSE_LOOP = ("def my_compose(steps):\n    R = np.eye(3)\n    for a, t, f in s
                 "        S = {'x': rl.rotx, 'y': rl.roty, 'z': rl.rotz}[a](%s)\n"
                 "        R = %s\n    return R")
 
+ALL_ATAN2_ZYZ = '''def my_matrix_to_zyz(R, branch=1):
+    """What the old hint said: every angle from arctan2, theta from hypot, singular at 0."""
+    h = np.hypot(R[0, 2], R[1, 2])
+    if h == 0:
+        theta = 0.0 if R[2, 2] > 0 else branch * pi
+        return np.array([0.0, theta, np.arctan2(R[1, 0], R[0, 0] if R[2, 2] > 0 else R[1, 1])])
+    return np.array([np.arctan2(branch * R[1, 2], branch * R[0, 2]), np.arctan2(branch * h, R[2, 2]),
+                     np.arctan2(branch * R[2, 1], -branch * R[2, 0])])'''
+
+NAIVE_QUATERNION = """def my_matrix_to_quaternion(R):
+    w = np.sqrt(1 + np.trace(R)) / 2
+    return np.array([w, (R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w), (R[1, 0] - R[0, 1]) / (4 * w)])"""
+K_RAW = "np.array([2.0, -1.0, 2.0])"
+ARCTAN_ZYZ = ("r = R_a\nangles_up = (np.arctan(r[1, 2] / r[0, 2]), "
+              "np.arctan(np.sqrt(1 - r[2, 2]**2) / r[2, 2]), np.arctan(r[2, 1] / -r[2, 0]))")
+
 # (set, part, wrong answer code, mistake code, words the message must contain)
 MISTAKES = [
+    # quaternions: the scalar moved by reversing, the inverse, the raw axis, degrees in cos/sin,
+    # numpy's * for the Hamilton product, rounding, a half turn
+    ("quaternions", "to_scalar_first", "q_first = q_scipy[::-1]", "scalar_reversed",
+     ["reversed (q[::-1])", "(w, z, y, x)"]),
+    ("quaternions", "to_scalar_last", "q_ros = q_c[::-1]", "scalar_reversed",
+     ["reversed (q[::-1])", "(z, y, x, w)"]),
+    ("quaternions", "from_axis_angle", f"q_k = np.array([np.cos(1.05), *(-np.sin(1.05) * {K_RAW} / 3)])",
+     "conjugate", ["conjugate", "R^T where R was asked"]),
+    ("quaternions", "from_axis_angle", f"q_k = np.array([np.cos(1.05), *(np.sin(1.05) * {K_RAW})])",
+     "quaternion_axis_raw", ["without normalizing"]),
+    ("quaternions", "to_scalar_first",
+     "q_first = np.append(np.cos(65), np.sin(65) * np.array([1.0, 2.0, -2.0]) / 3)",
+     "trig_of_degrees", ["in degrees", "work in radians"]),
+    ("quaternions", "compose_fixed", "q_fixed = q_x * q_z", "elementwise_product",
+     ["element-wise product", "Hamilton product"]),
+    ("quaternions", "from_axis_angle",
+     f"q_k = np.round(np.array([np.cos(1.05), *(np.sin(1.05) * {K_RAW} / 3)]), 3)",
+     "rounded", ["about 3 decimals"]),
+    ("quaternions", "compose_current", "q_current = np.round(hamilton(q_z, q_x), 2)",
+     "rounded", ["about 2 decimals"]),
+    ("quaternions", "my_quaternion", NAIVE_QUATERNION, "half_turn_unhandled",
+     ["fails at a half turn", "largest of"]),
+    # the singular case of ZYZ: the text's Atan2 typed literally, the other end, both at 0 and pi
+    ("zyz_euler", "angles_s", "angles_s = (0.0, pi, -np.arctan2(-R_s[0, 0], -R_s[0, 1]))",
+     "atan2_swapped", ["Atan2(x, y)", "arctan2(y, x)"]),
+    ("zyz_euler", "angles_s", "angles_s = (0.0, 0.0, np.arctan2(R_s[1, 0], R_s[0, 0]))",
+     "singular_theta", ["theta is 0", "r33 = -1", "other singular case"]),
+    ("zyz_euler", "angles_up", ARCTAN_ZYZ, "quadrant_lost", ["off by pi", "np.arctan2(y, x)"]),
+    ("zyz_euler", "angles_up", ZYZ + "angles_up = np.round(zyz(R_a), 2)", "rounded",
+     ["about 2 decimals"]),
+    ("zyz_euler", "my_zyz", ALL_ATAN2_ZYZ, "inaccurate",
+     ["not accurate enough", "about 1e-10 from theta = 0", "small entries"]),
+    ("capstone", "relative",
+     "kt_rel = rl.matrix_to_axis_angle(rl.zyz_to_matrix(1.0, 0.4, -0.5) @ rl.rpy_to_matrix(0.2, 0.5, -0.3).T)",
+     "wrong_frame", ["R^0_B (R^0_A)^T", "not the orientation of B relative to A"]),
+    ("capstone", "relative",
+     "k, t = rl.matrix_to_axis_angle(rl.rpy_to_matrix(0.2, 0.5, -0.3).T @ rl.zyz_to_matrix(1.0, 0.4, -0.5))\n"
+     "kt_rel = (np.round(k, 2), round(float(t), 2))", "rounded", ["about 2 decimals"]),
+    ("composition", "compose_fixed", f"R_fixed = np.round({FIXED}, 2)", "rounded",
+     ["about 2 decimals"]),
     ("composition", "compose_fixed",
      "R_fixed = rl.rotz(a1, degrees=True) @ rl.roty(a2, degrees=True) @ rl.rotx(a3, degrees=True)",
      "pre_post_swapped", ["post-multiplied every rotation about a fixed axis",
@@ -103,7 +159,7 @@ MISTAKES = [
     ("composition", "compose_fixed", "R_fixed = rl.rotx(a3) @ rl.roty(a2) @ rl.rotz(a1)",
      "degrees_for_radians", ["degrees where radians"]),
     ("composition", "compose_fixed", f"R_fixed = np.round({FIXED}, 4)", "rounded",
-     ["about 3 decimals", "not numbers copied from a printout"]),
+     ["about 4 decimals", "not numbers copied from a printout"]),
     ("composition", "similarity", "R_in_1 = R_fixed @ rl.rotz(a5, degrees=True) @ R_fixed.T",
      "similarity_wrong", ["the inverse is on the wrong side", "not R expressed in frame 1"]),
     ("composition", "similarity", "R_in_1 = R_fixed @ rl.rotz(a5, degrees=True) @ R_fixed",
@@ -129,7 +185,7 @@ MISTAKES = [
     ("zyz_euler", "angles_up_deg", "angles_up_deg = angles_up",
      "radians_for_degrees", ["radians where degrees"]),
     ("zyz_euler", "angles_up_deg", "angles_up_deg = np.round(np.degrees(angles_up), 2)",
-     "rounded", ["about 3 decimals"]),
+     "rounded", ["about 2 decimals"]),
     ("zyz_euler", "angles_up", ZYZ + "angles_up = zyz(R_a.T)", "transpose", ["R^T"]),
     ("zyz_euler", "angles_up", ZYZ + "angles_up = zyz(R_a)[::-1]", "phi_psi_swapped",
      ["swapped phi and psi"]),
@@ -180,14 +236,14 @@ MISTAKES = [
     ("axis_angle", "angle", "theta_c = np.degrees(np.arccos((np.trace(R_c) - 1) / 2))",
      "degrees_for_radians", ["degrees where radians"]),
     ("axis_angle", "angle", "theta_c = round(float(np.arccos((np.trace(R_c) - 1) / 2)), 3)",
-     "rounded", ["about 3 decimals"]),
+     "rounded", ["decimals only"]),     # one number, a trailing 0: "about 2 decimals"
     ("axis_angle", "axis_angle", W_C + "kt_c = (-w / (2 * np.sin(theta_c)), theta_c)", "transpose",
      ["(k, -theta)"]),
     ("axis_angle", "axis_angle", W_C + "kt_c = (w / 2, theta_c)", "axis_not_unit",
      ["not a unit vector"]),
     ("axis_angle", "axis_angle",
      W_C + "kt_c = (np.round(w / (2 * np.sin(theta_c)), 4), round(float(theta_c), 4))",
-     "rounded", ["about 3 decimals"]),
+     "rounded", ["about 4 decimals"]),
     ("axis_angle", "at_pi",
      "t = np.arccos((np.trace(R_pi) - 1) / 2)\n"
      "kt_pi = (np.array([R_pi[2, 1] - R_pi[1, 2], R_pi[0, 2] - R_pi[2, 0], R_pi[1, 0] - R_pi[0, 1]]) / (2 * np.sin(t)), t)",
@@ -205,7 +261,7 @@ MISTAKES = [
      "orthonormality_not_checked", ["not orthonormal"]),
     ("capstone", "nearest", "R_near = M_noisy", "not_a_rotation", ["not a rotation"]),
     ("capstone", "nearest", "R_near = np.round(rl.nearest_rotation(M_noisy), 4)", "rounded",
-     ["about 3 decimals"]),
+     ["about 4 decimals"]),
     ("capstone", "nearest", "R_near = rl.rotx(0.4) @ rl.roty(1.0)", "not_nearest",
      ["not the one closest"]),
     ("capstone", "relative",

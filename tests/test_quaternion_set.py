@@ -64,7 +64,8 @@ WHOLE_ANGLE = np.array([np.cos(2.1), *(np.sin(2.1) * K)])
 QZ, QX = rl.matrix_to_quaternion(rl.rotz(np.pi / 3)), rl.matrix_to_quaternion(rl.rotx(np.pi / 4))
 FIXED, CURRENT = rl.quaternion_multiply(QX, QZ), rl.quaternion_multiply(QZ, QX)
 Q_C = rl.matrix_to_quaternion(rl.rotx(0.9) @ rl.rotz(-0.6))
-Q_SCIPY = np.array([0.0, np.sin(np.radians(65)), 0.0, np.cos(np.radians(65))])
+Q_SCIPY = np.append(np.sin(np.radians(65)) * np.array([1.0, 2.0, -2.0]) / 3, np.cos(np.radians(65)))
+Q_FIRST = Q_SCIPY[[3, 0, 1, 2]]
 R0, R1 = rl.rotz(2.5) @ rl.rotx(0.4), rl.rotz(-2.6) @ rl.roty(0.3)
 LAST, FIRST = [1, 2, 3, 0], [3, 0, 1, 2]
 
@@ -100,6 +101,22 @@ VALUE_CASES = [   # (part, answer, mistake named; None: accepted)
     ("to_scalar_first", Q_SCIPY[FIRST], None),
     ("to_scalar_first", -Q_SCIPY[FIRST], None),
     ("to_scalar_first", Q_SCIPY, "scalar_last"),
+    ("to_scalar_first", Q_SCIPY[::-1], "scalar_reversed"),   # x != z: reversing is no reorder
+    ("to_scalar_last", Q_C[::-1], "scalar_reversed"),
+    ("to_scalar_first", Q_FIRST * [1, -1, -1, -1], "conjugate"),
+    ("from_axis_angle", Q_K * [1, -1, -1, -1], "conjugate"),
+    ("compose_fixed", FIXED * [1, -1, -1, -1], "conjugate"),
+    ("to_scalar_first", np.append(np.cos(np.radians(65)), np.sin(np.radians(65)) * np.array([1.0, 2, -2])),
+     "quaternion_axis_raw"),
+    ("from_axis_angle", np.append(np.cos(1.05), np.sin(1.05) * np.array([2.0, -1, 2])),
+     "quaternion_axis_raw"),
+    ("to_scalar_first", np.append(np.cos(65), np.sin(65) * np.array([1.0, 2, -2]) / 3),
+     "trig_of_degrees"),
+    ("compose_fixed", QX * QZ, "elementwise_product"),
+    ("compose_current", QZ * QX, "elementwise_product"),
+    ("from_axis_angle", np.round(Q_K, 3), "rounded"),
+    ("from_axis_angle", np.round(Q_K, 2), "rounded"),
+    ("compose_fixed", np.round(FIXED, 4), "rounded"),
     ("slerp", rl.slerp(R0, R1, 0.3), None),
     ("slerp", long_arc(0.3), "long_arc"),
     ("slerp", 0.7 * R0 + 0.3 * R1, "linear_interpolation"),
@@ -155,7 +172,7 @@ def minus_solution(R):
 @pytest.mark.parametrize("function, words", [
     (SOLUTION["my_matrix_to_quaternion"], ["✔ Correct.", "singular ones included"]),
     (minus_solution, ["✔ Correct."]),
-    (naive_quaternion, ["✘", said("singular_unhandled"), "half turn"]),
+    (naive_quaternion, ["✘", said("half_turn_unhandled"), "half turn", "largest of"]),
     (naive_scalar_last, ["✘", said("scalar_last")]),
     (library_quaternion, ["✘", "rotlib.matrix_to_quaternion", "not to call"]),
 ], ids=["solution", "minus_q", "naive", "scalar_last", "forbidden"])
@@ -257,7 +274,7 @@ def test_the_handed_out_notebook_earns_nothing(graded):
     ("scalar_last_everywhere", SCALAR_LAST_EVERYWHERE,
      ["scalar_last", "product_order", "scalar_first"]),
     ("half_angle_non_unit_naive", HALF_ANGLE_NON_UNIT_NAIVE,
-     ["half_angle", "not_unit_quaternion", "singular_unhandled", "long_arc"]),
+     ["half_angle", "not_unit_quaternion", "half_turn_unhandled", "long_arc"]),
     ("library", LIBRARY, ["forbidden"]),
 ])
 def test_mistakes_cost_their_parts_and_are_named(graded, student, replace, mistakes):
@@ -276,3 +293,19 @@ def test_mistakes_cost_their_parts_and_are_named(graded, student, replace, mista
     for code in mistakes:
         assert escape(said(code)) in text, (code, text)   # feedback is Markdown-escaped
     assert "Traceback" not in text
+
+
+def test_the_half_turn_hint_does_not_send_the_student_to_the_text():
+    # the lecture text has no quaternions: its singular-case advice is not this hint
+    with np.errstate(all="ignore"):
+        printed = self_check("my_quaternion", naive_quaternion)
+    assert "as the text does" not in printed and "w = 0" in printed, printed
+
+
+@pytest.mark.parametrize("part, right", [("to_scalar_last", Q_C[LAST]),
+                                         ("to_scalar_first", Q_FIRST)])
+def test_reversing_is_never_the_reorder_in_the_set(part, right):
+    # on a turn about y (x = z = 0) q[::-1] equals the real reorder and would earn the tick
+    reordered = right[FIRST] if part == "to_scalar_last" else right[LAST]
+    assert not np.allclose(np.abs(reordered[::-1]), np.abs(right), atol=1e-3)
+    assert self_check(part, reordered[::-1]).startswith("✘ " + said("scalar_reversed"))
