@@ -357,7 +357,7 @@ def test_only_one_branch_failing_is_named_with_its_branch():
     printed = verdict_of(check_inverse_function, bad_on_minus_one_at_pi, convention="zyz",
                          branches=(1, -1))
     assert "(failing: theta = pi on branch -1; near-singular, about 1e-7 from theta = pi on " \
-           "branch -1)" in printed, printed
+           "branch -1; near-singular, about 1e-9 from theta = pi on branch -1)" in printed, printed
     assert not re.search(r"\d\.\d{3}", printed)            # no values of the hidden cases
 
 
@@ -380,3 +380,131 @@ def test_rounded_answers_are_named_without_the_answer(checker, answer, problem):
     printed = verdict_of(getattr(checks, checker), answer, **problem)
     assert re.match(r"✘ Your answer agrees with the right one to about [1-5] decimals? only", printed)
     assert not re.search(r"\d\.\d", printed)
+
+
+# -- the checks' second pass: lesson tasks, both paths, and the hint ladder -----------------
+
+from types import SimpleNamespace  # noqa: E402
+
+from IPython.core.inputtransformer2 import TransformerManager  # noqa: E402
+
+import nbformat  # noqa: E402
+
+from rotlib.course.checks import MISTAKES, ladders  # noqa: E402
+
+SETUP = ("import numpy as np\nimport rotlib as rl\nfrom rotlib.course.checks import "
+         "check_angles, check_matrix, check_quaternion\npi = np.pi")
+
+
+def both_paths(cells, check_call):
+    """``(grader's verdict, self-check's line)`` for a lesson's check cell ``check_call``
+    (the call alone, as lessons write it) after the cells ``cells``: the grader's path reads
+    it as a one-off CHECK cell, the self-check runs it as the lesson does."""
+    ns = run_cells([SETUP] + cells, tag="lesson")
+    part = SimpleNamespace(check_source=f"# CHECK task 1\n{check_call}", params=None,
+                           hidden_source=None)
+    verdict, _ = probe(ns, part)
+    return verdict, self_check(ns, check_call, tag="lesson-check")
+
+
+FLIP, FLAT = "rl.rotz(0.9) @ np.diag([1.0, -1.0, -1.0])", "rl.rotz(0.9)"   # exact zeros
+R_FLIP, R_FLAT = f"R_flip = {FLIP}", f"R_flat = {FLAT}"           # theta = pi, theta = 0
+NAIVE = ("[np.arctan2(R[1, 2], R[0, 2]), np.arctan2(np.sqrt(1 - R[2, 2]**2), R[2, 2]), "
+         "np.arctan2(R[2, 1], -R[2, 0])]")
+
+LESSON_CASES = [   # (cells, check cell, mistake or None, words)
+    # lesson 03, task 3 with an exactly singular R_flip: the naive formulas fail, named
+    ([R_FLIP, "R = R_flip\nangles_3 = " + NAIVE], f'check_angles(angles_3, R={FLIP}, convention="zyz")',
+     "singular_unhandled", ["singular case"]),
+    ([R_FLIP, "angles_3 = [0.0, pi, -np.arctan2(-R_flip[0, 1], -R_flip[0, 0])]"],
+     f'check_angles(angles_3, R={FLIP}, convention="zyz")', None, []),
+    ([R_FLIP, "angles_3 = [0.0, pi, -np.arctan2(-R_flip[0, 0], -R_flip[0, 1])]"],   # typed literally
+     f'check_angles(angles_3, R={FLIP}, convention="zyz")', "atan2_swapped", ["Atan2(x, y)"]),
+    ([R_FLIP, "angles_3 = [0.0, 0.0, np.arctan2(R_flip[1, 0], R_flip[0, 0])]"],
+     f'check_angles(angles_3, R={FLIP}, convention="zyz")', "singular_theta",
+     ["theta is 0", "r33 = -1"]),
+    # the same at theta = 0: phi + psi = Atan2(r11, r21)
+    ([R_FLAT, "angles_0 = [0.0, 0.0, np.arctan2(R_flat[1, 0], R_flat[0, 0])]"],
+     f'check_angles(angles_0, R={FLAT}, convention="zyz")', None, []),
+    ([R_FLAT, "angles_0 = [0.0, 0.0, np.arctan2(R_flat[0, 0], R_flat[1, 0])]"],
+     f'check_angles(angles_0, R={FLAT}, convention="zyz")', "atan2_swapped", ["Atan2(x, y)"]),
+    ([R_FLAT, "angles_0 = [0.0, pi, np.arctan2(R_flat[1, 0], R_flat[0, 0])]"],
+     f'check_angles(angles_0, R={FLAT}, convention="zyz")', "singular_theta",
+     ["theta is pi", "r33 = +1"]),
+    # lesson 07, task 4 on an axis with x != z: q[::-1] is no reorder there
+    (["q = rl.matrix_to_quaternion(rl.axis_angle_to_matrix([1, 2, 0], pi / 2))\nq_T4 = q[::-1]"],
+     "check_quaternion(q_T4, axis=[1, 2, 0], angle=pi / 2, scalar_last=True)", "scalar_reversed",
+     ["(z, y, x, w)"]),
+    (["q = rl.matrix_to_quaternion(rl.axis_angle_to_matrix([1, 2, 0], pi / 2))\nq_T4 = q[[1, 2, 3, 0]]"],
+     "check_quaternion(q_T4, axis=[1, 2, 0], angle=pi / 2, scalar_last=True)", None, []),
+    # lesson 01, task 4 and lesson 03, task 1: the shortcut the task names is forbidden
+    (["R_d = rl.compose([('x', 30, 'current'), ('z', 60, 'fixed')], degrees=True)"],
+     'check_matrix(R_d, steps=[("x", 30, "current"), ("z", 60, "fixed")], degrees=True, '
+     'forbid=["rotlib.compose"])', "forbidden", ["rotlib.compose", "not to call"]),
+    (["R_d = rl.rotz(60, degrees=True) @ rl.rotx(30, degrees=True)"],
+     'check_matrix(R_d, steps=[("x", 30, "current"), ("z", 60, "fixed")], degrees=True, '
+     'forbid=["rotlib.compose"])', None, []),
+    (["R_task = rl.rotx(0.5) @ rl.roty(-1.2)\nangles_1 = rl.matrix_to_zyz(R_task)"],
+     'check_angles(angles_1, R=rl.rotx(0.5) @ rl.roty(-1.2), convention="zyz", branch=1, '
+     'forbid=["rotlib.matrix_to_zyz", "scipy"])', "forbidden", ["rotlib.matrix_to_zyz"]),
+    (["R_task = rl.rotx(0.5) @ rl.roty(-1.2)\nR = R_task\nangles_1 = " + NAIVE],
+     'check_angles(angles_1, R=rl.rotx(0.5) @ rl.roty(-1.2), convention="zyz", branch=1, '
+     'forbid=["rotlib.matrix_to_zyz", "scipy"])', None, []),
+    # quadrant loss from np.arctan, in RPY too
+    (["R = rl.rpy_to_matrix(2.5, 0.3, -2.0)\nrpy = [np.arctan(R[1, 0] / R[0, 0]), "
+      "np.arctan(-R[2, 0] / np.hypot(R[0, 0], R[1, 0])), np.arctan(R[2, 1] / R[2, 2])]"],
+     'check_angles(rpy, R=rl.rpy_to_matrix(2.5, 0.3, -2.0), convention="rpy")', "quadrant_lost",
+     ["off by pi", "np.arctan2(y, x)"]),
+]
+
+
+@pytest.mark.parametrize("cells, check_call, mistake, words", LESSON_CASES,
+                         ids=[f"{c[2] or 'ok'}-{i}" for i, c in enumerate(LESSON_CASES)])
+def test_lesson_tasks_name_the_mistake_on_both_paths(cells, check_call, mistake, words):
+    verdict, printed = both_paths(cells, check_call)
+    assert verdict.mistake == mistake, verdict
+    if mistake is None:
+        assert verdict.score == 1 and printed.startswith("✔"), printed
+        return
+    assert verdict.score == 0 and printed.startswith("✘"), printed
+    assert printed.startswith("✘ " + MISTAKES[mistake][0].split("{")[0]), printed
+    for word in words:
+        assert word in verdict.message and word in printed, (word, printed)
+    assert "fails in the singular case" not in printed or mistake == "singular_unhandled"
+    if mistake == "forbidden":   # the lesson's hint says what the task asks for instead
+        assert "this task asks for" in printed and "this task" not in verdict.message
+
+
+LESSONS = sorted((EXERCISES.parent / "notebooks").glob("*.ipynb"))
+
+
+@pytest.mark.parametrize("path", LESSONS, ids=[p.stem for p in LESSONS])
+def test_a_lesson_hides_nothing_from_a_forbid_check(path):
+    # forbid= in a lesson's check scans the lesson's own cells (as IPython's history holds
+    # them, magics translated): nothing there may make every check unverifiable
+    from rotlib.course.checks.forbid import tampering
+    from rotlib.course.checks.scope import statements
+    cells = [TransformerManager().transform_cell(c.source)
+             for c in nbformat.read(path, 4).cells if c.cell_type == "code"]
+    assert tampering(statements(list(enumerate(cells, start=1)))) == []
+
+
+def test_the_hint_ladder_climbs_to_the_method_and_the_grader_gets_the_first_rung():
+    from test_mistakes import ALL_ATAN2_ZYZ
+    ns = run_cells([SETUP, "from rotlib.course.checks import check_inverse_function",
+                    "# ANSWER my_zyz\n" + ALL_ATAN2_ZYZ], tag="ladder")
+    check = ('check_inverse_function(my_matrix_to_zyz, convention="zyz", branches=(1, -1), '
+             'forbid=["rotlib.matrix_to_zyz"])')
+    ladders._TOLD.clear()
+    hints = [self_check(ns, check, tag="ladder-check").rpartition(" Hint: ")[2] for _ in range(4)]
+    rungs = ladders.LADDERS["check_inverse_function", "zyz", "inaccurate"]
+    assert hints == [rungs[0], rungs[1], rungs[2], rungs[2]]
+    assert "which" in rungs[0].lower() and "small entries" in rungs[0]        # which entries
+    assert "lesson 03, section 6" in rungs[1] and "R_{z,phi} off" in rungs[1]
+    assert "second row" in rungs[1]
+    for rung in rungs:                                        # a method, never code
+        assert "np." not in rung and "arctan2(" not in rung and "[" not in rung
+    part = SimpleNamespace(check_source="# CHECK my_zyz 5\n" + check, params=None,
+                           hidden_source=None)
+    verdict, _ = probe(ns, part)
+    assert verdict.mistake == "inaccurate" and verdict.message.endswith(rungs[0])

@@ -199,7 +199,7 @@ def problem_as_written(name, problem, frame):
 
 def _report(checker, answer, problem, forbid):
     """Print the verdict of the self-check; a bug in a checker must not reach the student."""
-    from . import hints, selfcheck
+    from . import hints, lesson, selfcheck
     failed = hints.answer_failed(selfcheck.current_cell())
     if failed:
         print(wrong("answer_cell_failed", failed).message + "\n", end="", flush=True)
@@ -207,6 +207,7 @@ def _report(checker, answer, problem, forbid):
     try:
         verdict = selfcheck.self_check(checker, answer, problem, forbid)
         verdict = ladders.climb(verdict, checker.name, problem.get("convention"))
+        verdict = lesson.lesson_verdict(verdict, checker.name, selfcheck.current_cell())
     except Exception as exc:  # pragma: no cover - a checker bug, reported, not raised
         verdict = selfcheck.checker_failed(exc)
     print(verdict.message + "\n", end="", flush=True)   # one write: one stream output

@@ -10,6 +10,7 @@ the imports of the globals it uses.
 import inspect
 import sys
 
+from . import lesson
 from ._core import Verdict, as_json
 from .plan import plan_check
 from .scope import statements
@@ -50,6 +51,8 @@ def kernel_scope(answer):
             answer_expr = plan_check(str(history[-1]), lenient=True).answer_expr
         except ValueError:
             answer_expr = None
+        if answer_expr is None:   # a lesson's check cell: the call alone, no '# CHECK' line
+            answer_expr = lesson.answer_of_call(str(history[-1]))
         if answer_expr:
             cells = [(i, str(src)) for i, src in enumerate(history[1:-1], start=1)]
             return statements(cells), answer_expr
