@@ -44,7 +44,7 @@ def first_rung(verdict, checker, convention):
     Examples
     --------
     >>> from rotlib.course.checks._core import wrong
-    >>> first_rung(wrong("inaccurate", "6e-07"), "check_inverse_function", "zyz").message[-40:]
+    >>> first_rung(wrong("inaccurate", "6e-07"), "check_inverse_function", "zyz").message[-49:]
     'Which of your angles come from the small entries?'
     """
     ladder = _ladder(checker, convention, verdict.mistake)

@@ -54,7 +54,7 @@ def lesson_verdict(verdict, checker, cell_source):
     --------
     >>> from rotlib.course.checks._core import wrong
     >>> v = wrong("forbidden", "rotlib.compose")
-    >>> lesson_verdict(v, "check_matrix", "check_matrix(R_d, forbid=[...])").message[-40:]
+    >>> lesson_verdict(v, "check_matrix", "check_matrix(R_d, forbid=[...])").message[-33:]
     'tor, in the order the rules give.'
     """
     if verdict.mistake != "forbidden" or cell_source.lstrip().startswith("# CHECK"):
