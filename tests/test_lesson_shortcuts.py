@@ -34,6 +34,10 @@ CASES = {
     "03 rl.matrix_to_zyz where the text's formulas are asked": (
         "03_zyz_euler_angles.ipynb", ["l03-01"], "t03-1a",
         "angles_1 = rl.matrix_to_zyz(R_task)", "t03-1c", "matrix_to_zyz"),
+    "03 the lesson's own naive function where the text's formulas are asked": (
+        "03_zyz_euler_angles.ipynb", ["l03-01"], "t03-1a",
+        "from rotlib.plot.accuracy import naive_matrix_to_zyz as text_formulas\n"
+        "angles_1 = text_formulas(R_task)", "t03-1c", "rotlib.plot.accuracy"),
     "01 rl.compose where basic rotations are asked": (
         "01_fixed_vs_current_frame.ipynb", ["c01", "c25"], "c29",
         "R_d = rl.compose(numeric_steps, degrees=True)", "c29c", "compose"),
