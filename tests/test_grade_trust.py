@@ -259,11 +259,14 @@ def test_an_lms_zip_is_extracted_safely(tiny, tmp_path, capsys):
     assert not (tmp_path / "escape.ipynb").exists() and not Path("/abs/evil.ipynb").exists()
 
 
-def test_namesakes_are_told_apart(tmp_path):
+def test_namesakes_are_refused_not_guessed(tmp_path):
+    """Two LMS users whose names give one id: which one the roster means is not guessed (no
+    made-up ``smithjohn_1``): the id's row says so, and names both files."""
     write(tmp_path, "smithjohn_1_10_tiny.ipynb", b"{}")
     write(tmp_path, "smithjohn_2_20_tiny.ipynb", b"{}")
     found = submissions.submissions_in(tmp_path, "tiny")
-    assert set(found.files) == {"smithjohn_1", "smithjohn_2"}
+    assert not found.files and set(found.refused) == {"smithjohn"}
+    assert "smithjohn_1_10_tiny.ipynb, smithjohn_2_20_tiny.ipynb" in found.refused["smithjohn"]
 
 
 def test_gradescope_refuses_a_symlink(tiny, tmp_path):

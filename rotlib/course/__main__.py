@@ -1,4 +1,5 @@
-"""``python -m rotlib.course {release,grade,merge} ...``: the teacher's commands."""
+"""``python -m rotlib.course {init,release,grade,merge,report,export,mark} ...``: the
+teacher's commands."""
 import argparse
 import importlib
 import sys
@@ -6,10 +7,16 @@ import sys
 # command -> (module, one-line help); a command's module is imported only when it runs, so
 # `release` does not pay for the grader's imports (pytest, nbval, jupyter_client).
 COMMANDS = {
+    "init": (".grade.classdir", "write a commented CLASSDIR/class.toml for a new class"),
     "release": (".release", "write the student notebooks exercises/release/NAME.ipynb"),
     "grade": (".grade", "grade SUBMISSIONS/<student>.ipynb against an exercise set"),
     "merge": (".grade.merge", "combine the output folders of sharded grade runs into one"),
+    "report": (".grade.classcmds", "write the table, report and feedback from the gradebook"),
+    "export": (".grade.classcmds", "write the LMS files and written.csv from the gradebook"),
+    "mark": (".grade.mark", "mark written answers in the browser (saved in the gradebook)"),
 }
+ARGUMENTS = {"init": "add_init_arguments"}
+"""A command whose module's argument function is not ``add_arguments``."""
 
 
 def main(argv=None):
@@ -20,7 +27,8 @@ def main(argv=None):
     for name, (module, help_text) in COMMANDS.items():
         command = sub.add_parser(name, help=help_text, description=help_text)
         if name == chosen:
-            importlib.import_module(module, __package__).add_arguments(command)
+            loaded = importlib.import_module(module, __package__)
+            getattr(loaded, ARGUMENTS.get(name, "add_arguments"))(command)
     args = parser.parse_args(argv)
     return args.func(args)
 

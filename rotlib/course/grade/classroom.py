@@ -1,7 +1,5 @@
 """A class graded: saved results, parallel workers, progress on the terminal."""
 import hashlib
-import json
-import os
 import queue
 import statistics
 import sys
@@ -12,11 +10,12 @@ from pathlib import Path
 
 from ..execute import isolation, sandbox
 from ..report.escape import escape
-from ..report.feedback import feedback_text
 from ..report.classreport import terminal_lines
 from .options import GRADER_VERSION
-from .copies import with_copy_notes
+from .copies import copy_notes
+from .gradebook import Gradebook
 from .late import submitted_at
+from .submissions import NO_SUBMISSION
 from .outputs import finish
 from .verdict import grade_file, grader_error, is_grader_error, not_graded
 
@@ -26,15 +25,22 @@ ATTEMPTS = 3
 a fresh worker): a grader error is never a grade."""
 
 
-def grade_all(exercise, found, outdir, options, jobs, regrade=(), outputs=None):
+def grade_all(exercise, found, outdir, options, jobs, regrade=(), outputs=None, book=None,
+              settings=None):
     """Grade the :class:`~.submissions.Found` submissions into `outdir`.
 
     `regrade` names students graded again even if saved (``True``: everyone); `outputs`
-    (:class:`~.outputs.OutputOptions`) says what is written beside the table. Returns the
-    results ``{student: result}`` as graded, or None if interrupted.
+    (:class:`~.outputs.OutputOptions`) says what is written beside the table; `book` is the
+    :class:`~.gradebook.Gradebook` results are stored in (default ``OUTDIR/gradebook.sqlite``)
+    and `settings` what is recorded with them. Returns the results ``{student: result}`` as
+    graded, or None if interrupted.
     """
-    store = _Store(outdir, exercise, options)
+    store = _Store(outdir, exercise, options, book)
+    if settings is not None:
+        store.book.record_settings(exercise.name, settings)
     results = {s: not_graded(exercise, s, status) for s, status in found.refused.items()}
+    for student, result in results.items():
+        store.save_row(student, result, found)
     todo = {}
     for student, path in found.files.items():
         again = regrade is True or student in regrade
@@ -59,18 +65,17 @@ def grade_all(exercise, found, outdir, options, jobs, regrade=(), outputs=None):
             if is_grader_error(result):  # not a result: a rerun grades it again
                 store.forget(student)
             else:
-                result["submitted"] = submitted_at(Path(found.files[student]))
-                store.save(student, found.files[student], result)
+                store.save(student, found.files[student], result, found)
             results[student] = result
             progress.done(student, result["status"], seconds)
     except KeyboardInterrupt:
         print(f"\ngrade: interrupted; {progress.count} of {len(found.files)} saved in "
               f"{outdir}; rerun the same command to grade the rest", file=sys.stderr)
         return None
-    final, summary = finish(outdir, exercise.name, [p.id for p in exercise.parts],
-                            with_copy_notes(exercise, results), outputs)
-    for student, result in final.items():
-        store.feedback_for(student, result, found.notes.get(student, []))
+    store.book.set_integrity(exercise.name, copy_notes(exercise, store.book.results(
+        exercise.name)))
+    final, summary = finish(outdir, exercise.name, store.book, outputs,
+                            {s: r for s, r in results.items() if is_grader_error(r)})
     progress.summary(outdir, results, terminal_lines(summary))
     return results
 
@@ -180,42 +185,56 @@ def _worker_module():
 
 
 class _Store:
-    """Per-student results in ``OUTDIR/.grades``, and feedback in ``OUTDIR/feedback``."""
+    """The results of one set in the gradebook (default ``OUTDIR/gradebook.sqlite``), each
+    keyed by the file's content, the set's source and the options."""
 
-    def __init__(self, outdir, exercise, options):
-        self.dir = outdir / ".grades"
-        self.feedback = outdir / "feedback"
-        self.dir.mkdir(parents=True, exist_ok=True)
-        self.feedback.mkdir(exist_ok=True)
+    def __init__(self, outdir, exercise, options, book=None):
+        outdir.mkdir(parents=True, exist_ok=True)
+        self.book = book if book is not None else Gradebook(outdir / GRADEBOOK_FILE)
+        self.set = exercise.name
         self.salt = f"{GRADER_VERSION};{exercise.name};{exercise.digest};{options.key()}"
+        self.book.import_legacy(outdir / ".grades", self.set)
 
     def _key(self, path):
         return hashlib.sha256(self.salt.encode() + Path(path).read_bytes()).hexdigest()
 
     def load(self, student, path):
         """The saved result of `student` if it was graded from this very file, else None."""
-        try:
-            saved = json.loads((self.dir / f"{student}.json").read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            return None
-        if saved.get("key") != self._key(path):
-            return None
-        return saved["result"]
+        return self.book.load(self.set, student, self._key(path))
 
-    def save(self, student, path, result):
-        """Save the result (atomically): a rerun on the same file does not grade it again."""
-        tmp = self.dir / f"{student}.json.tmp"
-        tmp.write_text(json.dumps({"key": self._key(path), "result": result}), encoding="utf-8")
-        os.replace(tmp, self.dir / f"{student}.json")
+    def save(self, student, path, result, found=None):
+        """Store the graded result: a rerun on the same file does not grade it again."""
+        data = Path(path).read_bytes()
+        self._with_origin(student, path, result, found)
+        self.book.save(self.set, student, self._key(path), result,
+                       digest=hashlib.sha256(data).hexdigest())
+
+    def save_row(self, student, result, found):
+        """Store a row that was not graded (symlink, duplicate id, unreadable member...);
+        ``no submission`` never replaces a graded result."""
+        if result["status"] == NO_SUBMISSION and self.book.rows(self.set).get(student):
+            return
+        self._with_origin(student, None, result, found)
+        self.book.save(self.set, student, None, result)
+
+    @staticmethod
+    def _with_origin(student, path, result, found):
+        """The upload time (and where it comes from) and the submission's notes."""
+        upload = (found.uploads.get(student) if found is not None else None) or {}
+        result["submitted"] = upload.get("time") or (submitted_at(Path(path)) if path
+                                                     else None)
+        result["submitted_from"] = upload.get("origin") or ("file time" if path else None)
+        if upload.get("late_marker"):
+            result["late_marker"] = True
+        if found is not None and found.notes.get(student):
+            result["submission_notes"] = list(found.notes[student])
 
     def forget(self, student):
         """Remove the saved result of `student`, if any."""
-        (self.dir / f"{student}.json").unlink(missing_ok=True)
+        self.book.forget(self.set, student)
 
-    def feedback_for(self, student, result, notes=()):
-        """Write the student's feedback file; `notes` say what of theirs was graded."""
-        text = feedback_text({**result, "submission_notes": list(notes)})
-        (self.feedback / f"{student}.md").write_text(text, encoding="utf-8")
+
+GRADEBOOK_FILE = "gradebook.sqlite"
 
 
 class _Progress:

@@ -25,9 +25,11 @@ from ..report.gradescope import VISIBILITIES
 from .adjust import check_adjustments
 from .classroom import grade_all
 from .exercise import load_set
-from .options import CELL_TIMEOUT, NOTEBOOK_TIMEOUT, Options, UsageError
+from . import classdir
+from .gradebook import Gradebook
+from .options import CELL_TIMEOUT, GRADER_VERSION, NOTEBOOK_TIMEOUT, Options, UsageError
 from .outputs import OutputOptions, add_output_arguments
-from .submissions import apply_roster, read_roster, shard, submissions_folder, submissions_in
+from .submissions import apply_roster, shard, submissions_folder, submissions_in
 from .verdict import is_grader_error
 
 EXIT_REFUSED, EXIT_USAGE, EXIT_GRADER_ERROR, EXIT_INTERRUPTED = 1, 2, 3, 130
@@ -74,6 +76,7 @@ def add_arguments(parser):
     parser.add_argument("--visibility", default="visible", choices=VISIBILITIES,
                         help="with --gradescope: when students see the part tests")
     add_output_arguments(parser)
+    classdir.add_class_argument(parser)
     parser.set_defaults(func=run)
 
 
@@ -82,14 +85,19 @@ def run(args):
     from . import gradescope  # the one-submission mode of Gradescope's autograder
     from .trust import set_problems
     try:
-        exercise = load_set(args.name, args.source, _secret(args.secret))
+        klass = classdir.load(args.classdir) if args.classdir else None
+        secret_path = args.secret or (klass.secret if klass else None)
+        exercise = load_set(args.name, args.source, _secret(secret_path))
         options = Options(args.cell_timeout, args.timeout)
         if args.gradescope:
             return gradescope.run(args, exercise)
-        if not args.submissions or not args.out:
-            raise UsageError("give SUBMISSIONS and --out (or --gradescope)")
-        if not Path(args.submissions).exists():
-            raise UsageError(f"no such folder: {args.submissions}")
+        submissions = args.submissions or (klass.submissions(args.name) if klass else None)
+        out = args.out or (klass.out(args.name) if klass else None)
+        if not submissions or not out:
+            raise UsageError("give SUBMISSIONS and --out (or --class CLASSDIR, or "
+                             "--gradescope)")
+        if not Path(submissions).exists():
+            raise UsageError(f"no such folder: {submissions}")
         problems = set_problems(exercise, args.name, args.source, options)
         if problems and not args.force:
             for line in problems:
@@ -99,14 +107,18 @@ def run(args):
             return EXIT_REFUSED
         for line in problems:
             print(f"grade: warning (--force): {line}", file=sys.stderr)
-        outputs = OutputOptions.from_args(args)
-        with submissions_folder(args.submissions) as (folder, skipped):
-            found = _discover(folder, exercise, args, skipped)
+        outputs = OutputOptions.from_args(args, klass, args.name)
+        outputs.sharded = bool(args.shard)
+        book = Gradebook(klass.gradebook) if klass else None
+        settings = run_settings(exercise, options, outputs, args.source, secret_path)
+        with submissions_folder(submissions) as (folder, extracted):
+            found = _discover(folder, exercise, args, extracted, outputs.roster)
             check_adjustments(outputs.adjustments, found.students | set(found.refused),
                               {p.id: p.points for p in exercise.parts + exercise.written})
-            results = grade_all(exercise, found, Path(args.out), options, args.jobs,
+            found = shard(found, args.shard)
+            results = grade_all(exercise, found, Path(out), options, args.jobs,
                                 regrade=True if args.force else set(args.regrade),
-                                outputs=outputs)
+                                outputs=outputs, book=book, settings=settings)
     except UsageError as exc:
         print(f"grade: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -115,12 +127,23 @@ def run(args):
     return EXIT_GRADER_ERROR if any(is_grader_error(r) for r in results.values()) else 0
 
 
-def _discover(folder, exercise, args, skipped):
-    """The submissions to grade, with roster rows, sharded; what is left out is named."""
-    found = submissions_in(folder, exercise.name, args.id_pattern)
-    found.skipped[:0] = skipped
-    if args.roster:
-        extra = apply_roster(found, read_roster(args.roster))
+def run_settings(exercise, options, outputs, source=None, secret=None):
+    """What a run's results depend on, recorded with them in the gradebook (``merge``
+    compares them; the paths say where to find the set and the secret again)."""
+    from ..author.format import source_path
+    return {"grader": GRADER_VERSION, "set_digest": exercise.digest, "options": options.key(),
+            **outputs.late_settings(),
+            "source_path": str(source_path(exercise.name, source).resolve()),
+            "secret_path": str(Path(secret).expanduser().resolve()) if secret else None}
+
+
+def _discover(folder, exercise, args, extracted, roster):
+    """The submissions to grade, with roster rows; what is left out is named."""
+    found = submissions_in(folder, exercise.name, args.id_pattern, extracted.failed,
+                           extracted.times)
+    found.skipped[:0] = extracted.skipped
+    if roster:
+        extra = apply_roster(found, roster)
         if extra:
             print(f"grade: not on the roster (graded anyway): {', '.join(extra)}",
                   file=sys.stderr)
@@ -131,7 +154,7 @@ def _discover(folder, exercise, args, skipped):
         print(f"grade: skipped {line}", file=sys.stderr)
     for student, status in sorted(found.refused.items()):
         print(f"grade: {student}: {status}", file=sys.stderr)
-    return shard(found, args.shard)
+    return found
 
 
 def _secret(path):

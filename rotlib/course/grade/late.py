@@ -1,12 +1,14 @@
-"""Late work: a submission's time against its deadline, flagged and optionally penalised.
+"""Late work: a submission's upload time against its deadline, flagged and penalised.
 
-The deadline is ``--deadline`` for everyone, or a roster's ``deadline`` column per student
+The deadline is the set's (``--deadline``, or ``deadline`` in the class's ``class.toml``),
+a roster's ``deadline`` column per student, or a per-student extension of ``class.toml``
 (ISO 8601, e.g. ``2027-03-01T23:59`` in the grading machine's time zone, or with an offset,
-``2027-03-01T23:59+01:00``). The submission's time is the file's modification time as the
-collection left it (an LMS download keeps its upload time in a zip's entries), saved with the
-student's result when it is graded. A late submission's status says by how much
-(``ok; late by 26.0 h``) and the report counts them; with ``--late-penalty F`` every part loses
-the fraction F of its points per started day late (at most all of them).
+``2027-03-01T23:59+01:00``). The submission's time is its upload time: the zip entry's time
+of an LMS download (kept when the member is extracted), else the file's modification time as
+the collection left it; Canvas's ``LATE`` in a file name counts as late too. Lateness is its
+own columns of ``grades.csv`` (``late_hours``, ``penalty``), not status text; with a penalty
+F every part loses the fraction F of its points per started day after the grace period, at
+most the cap.
 """
 import copy
 import math
@@ -32,28 +34,39 @@ def submitted_at(path):
         return None
 
 
-def apply_lateness(results, deadline=None, roster=None, penalty=0.0):
-    """`results` with late submissions flagged (and penalised by `penalty` per started day)."""
-    roster = roster or {}
+def apply_lateness(results, deadline=None, roster=None, penalty=0.0, grace_hours=0.0, cap=1.0,
+                   extensions=None):
+    """`results` with late submissions flagged (and penalised by `penalty` per started day).
+
+    A student's deadline is their entry in `extensions`, else the roster's ``deadline``
+    column, else `deadline`. A submission is late when its upload time is more than
+    `grace_hours` after it, or when the LMS marked it late (Canvas's ``LATE`` in the file
+    name: then at least one started day). At most the fraction `cap` of the points is lost.
+    The lateness is its own fields (``late_hours``, ``penalty``: points deducted), not status.
+    """
+    roster, extensions = roster or {}, extensions or {}
     out = dict(results)
     for student, result in results.items():
-        text = roster.get(student, {}).get("deadline")
-        due = parse_deadline(text, f"roster deadline of {student}") if text else deadline
+        text = extensions.get(student) or roster.get(student, {}).get("deadline")
+        due = parse_deadline(text, f"deadline of {student}") if text else deadline
         when = result.get("submitted")
-        if due is None or not when:
+        hours = (datetime.fromisoformat(when) - due).total_seconds() / 3600 \
+            if due is not None and when else None
+        marked = bool(result.get("late_marker"))
+        if not marked and (hours is None or hours <= grace_hours):
             continue
-        hours = (datetime.fromisoformat(when) - due).total_seconds() / 3600
-        if hours <= 0:
-            continue
+        hours = max(hours or 0.0, 0.0)
         r = out[student] = copy.deepcopy(result)
         r["late_hours"] = round(hours, 2)
-        r["status"] = f"{r['status']}; late by {hours:.1f} h"
-        if penalty > 0:
-            keep = max(0.0, 1.0 - penalty * math.ceil(hours / 24))
-            for p in r["parts"].values():
-                p["points"] = round(p["points"] * keep, 4)
-            r["total"] = round(sum(p["points"] for p in r["parts"].values()), 4)
-            r.setdefault("problems", []).append(
-                f"submitted {hours:.1f} h after the deadline: "
-                f"{100 * (1 - keep):.0f} % of the points deducted")
+        days = max(math.ceil(max(hours - grace_hours, 0.0) / 24), 1)
+        keep = 1.0 - min(penalty * days, cap) if penalty > 0 else 1.0
+        before = r["total"]
+        for p in r["parts"].values():
+            p["points"] = round(p["points"] * keep, 4)
+        r["total"] = round(sum(p["points"] for p in r["parts"].values()), 4)
+        r["penalty"] = round(before - r["total"], 4)
+        told = f"{hours:.1f} h after the deadline" if hours > 0 else "late (the LMS says so)"
+        r.setdefault("problems", []).append(
+            f"submitted {told}: {100 * (1 - keep):.0f} % of the points deducted"
+            if keep < 1 else f"submitted {told}")
     return out

@@ -1,44 +1,120 @@
-"""Written parts in the grades: ``written.csv`` for the teacher, ``--manual`` merged back.
+"""Written parts in the grades: marks in the gradebook, ``written.csv`` for a spreadsheet.
 
 Each result of a set with WRITTEN parts carries ``result["written"] = {part: {"text",
-"max"}}`` (collected from the submission when it was graded). At the end of every run:
+"max"}}`` (collected from the submission when it was graded). The teacher's points and
+comments live in the gradebook (``mark`` in the browser writes them there), each with the
+answer it was given for: a resubmission with a new answer is pending again. At the end of
+every run:
 
-- ``OUTDIR/written.csv`` (``student, part, answer, points, comment``) is written for the
-  teacher to fill in, in place or as a copy given with ``--manual FILE``; the points and
-  comments in it (and in the ``--manual`` file, which wins) are kept for every answer that did
-  not change (a resubmission with a new answer gets an empty row again), so they count in
-  every later run, with ``--manual`` or without;
+- ``OUTDIR/written.csv`` (``student, part, answer, points, comment``) is written from the
+  gradebook; a copy filled in by a spreadsheet comes back with ``--manual FILE`` (or edited
+  in place). It may be UTF-8, with or without a byte-order mark, or Windows' cp1252. An
+  import fills what is not marked yet; it never changes or erases a stored point or comment
+  silently: such rows are listed and applied only with ``--overwrite``;
 - each written part gets its points and the comment as its feedback; without points the part
   is "awaiting your teacher's grade" (0).
 """
 import copy
 import csv
+import io
 import os
+import sys
+import unicodedata
 
 from ..report.escape import cell
-from ..tables import read_rows
 from .options import UsageError
 
 COLUMNS = ("student", "part", "answer", "points", "comment")
 AWAITING = "Awaiting your teacher's grade."
 MAX_CELL = 12_000   # a written answer is at most 10,000 characters (author.written)
+ENCODINGS = ("utf-8-sig", "cp1252")
+"""What a spreadsheet saves a CSV as: UTF-8 (Excel adds a byte-order mark), or cp1252."""
+
+
+def decode_csv(path):
+    """The text of the CSV at `path`, in the first of :data:`ENCODINGS` that reads it."""
+    try:
+        data = open(path, "rb").read()
+    except OSError as exc:
+        raise UsageError(f"cannot read {path}: {exc.strerror}") from None
+    for encoding in ENCODINGS:
+        try:
+            return data.decode(encoding)
+        except UnicodeDecodeError:
+            continue
+    raise UsageError(f"{path} is neither UTF-8 nor cp1252: save it as 'CSV UTF-8'")
 
 
 def read_manual(path):
     """``{(student, part): (answer, points or None, comment)}`` of a filled-in written.csv."""
-    try:
-        table = read_rows(path, COLUMNS)
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
+    reader = csv.DictReader(io.StringIO(decode_csv(path), newline=""))
+    missing = [c for c in COLUMNS if c not in (reader.fieldnames or [])]
+    if missing:
+        raise UsageError(f"{path}: missing column(s) {', '.join(missing)} "
+                         f"(needed: {', '.join(COLUMNS)})")
     rows = {}
-    for line, row in table:
+    for line, row in enumerate(reader, start=2):
+        row = {k: (v or "").strip() for k, v in row.items() if k}
         try:
-            points = float(row["points"]) if row["points"] else None
+            points = float(row["points"].replace(",", ".")) if row["points"] else None
         except ValueError:
             raise UsageError(f"{path}, line {line}: points {row['points']!r} "
                              "is not a number") from None
         rows[(row["student"], row["part"])] = (row["answer"], points, row["comment"])
     return rows
+
+
+def same_answer(a, b):
+    """Are `a` and `b` the same answer, as a spreadsheet round trip leaves text (one line,
+    the formula guard, Unicode normalisation)?"""
+    def norm(text):
+        text = cell(unicodedata.normalize("NFC", text or ""), MAX_CELL)
+        return text[1:] if text.startswith("'") else text
+    return norm(a) == norm(b)
+
+
+def import_marks(book, set_name, results, rows, overwrite=False, where="written.csv"):
+    """Store the points and comments of `rows` (:func:`read_manual`'s form) for the current
+    answers of `results`; return the lines of what was not applied (needs `overwrite`)."""
+    stored = book.written(set_name)
+    held = []
+    for (student, part), (answer, points, comment) in sorted(rows.items()):
+        current = ((results.get(student) or {}).get("written") or {}).get(part)
+        if current is None or not same_answer(answer, current["text"]):
+            continue    # not this submission's answer (an old copy, a resubmission)
+        old_answer, old_points, old_comment = stored.get((student, part), (None, None, ""))
+        if old_answer is None or not same_answer(old_answer, current["text"]):
+            old_points, old_comment = None, ""
+        if (points, comment) == (old_points, old_comment or ""):
+            continue
+        erases = (old_points is not None and points != old_points) or \
+            (old_comment and comment != old_comment)
+        if erases and not overwrite:
+            held.append(f"{student}, {part}: {_mark(old_points, old_comment)} -> "
+                        f"{_mark(points, comment)}")
+            continue
+        book.mark(set_name, student, part, current["text"], points, comment)
+    if held:
+        print(f"grade: {where}: {len(held)} stored mark(s) not changed (give --overwrite to "
+              "apply them):", file=sys.stderr)
+        for line in held:
+            print(f"  {line}", file=sys.stderr)
+    return held
+
+
+def _mark(points, comment):
+    shown = "no points" if points is None else f"{points:g} points"
+    return shown + (f", comment {comment[:40]!r}" if comment else "")
+
+
+def current_marks(book, set_name, results):
+    """The stored marks that are for each student's current answer (the others are old)."""
+    out = {}
+    for (student, part), (answer, points, comment) in book.written(set_name).items():
+        current = ((results.get(student) or {}).get("written") or {}).get(part)
+        if current is not None and same_answer(answer, current["text"]):
+            out[(student, part)] = (answer, points, comment)
+    return out
 
 
 def apply_manual(results, manual):
@@ -69,28 +145,21 @@ def apply_manual(results, manual):
     return out
 
 
-def write_written_csv(outdir, results, given=None):
-    """``written.csv``: one row per student and written part, keeping the teacher's points
-    and comments for answers that did not change: those already in it, and those of `given`
-    (a ``--manual`` file, which wins). Returns what the file now holds (:func:`read_manual`'s
-    form), the hand grades of this run."""
+def write_written_csv(outdir, results, marks):
+    """``written.csv``: one row per student and written part, with the marks of `marks`
+    (:func:`current_marks`' form); nothing is written for a set without written parts."""
     path = outdir / "written.csv"
-    kept = read_manual(path) if path.is_file() else {}
-    kept.update(given or {})
     rows = []
     for student in sorted(results):
         for pid, w in (results[student].get("written") or {}).items():
-            answer, points, comment = kept.get((student, pid), (None, None, ""))
-            same = answer is not None and cell(answer, MAX_CELL) == cell(w["text"], MAX_CELL)
-            rows.append([student, pid, w["text"], "" if not same or points is None
-                         else f"{points:g}", comment if same else ""])
+            _, points, comment = marks.get((student, pid), (None, None, ""))
+            rows.append([student, pid, w["text"], "" if points is None else f"{points:g}",
+                         comment or ""])
     if not rows:
-        return {}
+        return
     tmp = outdir / ".written.csv.tmp"
     with open(tmp, "w", newline="", encoding="utf-8") as f:
         writer = csv.writer(f)
         writer.writerow(COLUMNS)
         writer.writerows([[cell(v, limit=MAX_CELL) for v in row] for row in rows])
     os.replace(tmp, path)
-    return {(s, pid): (answer, float(points) if points else None, comment)
-            for s, pid, answer, points, comment in rows}

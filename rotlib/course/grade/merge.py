@@ -1,97 +1,134 @@
 """``python -m rotlib.course merge OUT1 OUT2 ... --out OUT``: shard outputs as one class.
 
-Each ``grade --shard K/N`` run saves one result per student in ``OUTk/.grades/`` (with the
-key of the notebook, the set and the options it was graded with) and the student's feedback
-in ``OUTk/feedback/``. Merging copies them into ``OUT`` and writes ``grades.csv`` and the
-report from all of them: the same files a single run over the whole class writes, and a later
-``grade`` into ``OUT`` regrades nothing that was merged.
+Each ``grade --shard K/N`` run stores its results in its gradebook (``OUTk/gradebook.sqlite``,
+or the class folder's), with the settings they were graded with: deadline, late policy,
+timeouts, the set's and the secret's digests, the roster, written marks and adjustments.
+Merging copies them into one gradebook (``OUT/gradebook.sqlite``, or ``--class``'s) and
+writes ``grades.csv``, the report and the feedback from it: the same files a single run over
+the whole class writes, with no option to give again. Shards graded with different settings
+are refused, naming the difference; an option given here (``--deadline``...) overrides the
+recorded one. A later ``grade`` into ``OUT`` regrades nothing that was merged.
 """
-import json
-import shutil
 import sys
 from pathlib import Path
 
 from ..report.classreport import terminal_lines
-from ..report.feedback import feedback_text
+from . import classdir
+from .gradebook import Gradebook
 from .options import UsageError
 from .outputs import OutputOptions, add_output_arguments, finish
+
+COMPARED = ("grader", "set_digest", "options", "deadline", "late_penalty", "grace_hours",
+            "late_cap", "extensions")
+"""The recorded settings that must agree between shards (paths may differ by machine)."""
 
 
 def add_arguments(parser):
     """The ``merge`` subcommand's arguments."""
-    parser.add_argument("outputs", nargs="+", help="output folders of grade runs (shards)")
-    parser.add_argument("--out", required=True, help="the merged output folder (created)")
+    parser.add_argument("outputs", nargs="+", help="output folders of grade runs (shards), or "
+                                                   "class folders")
+    parser.add_argument("--out", help="the merged output folder (created; default with "
+                                      "--class: CLASSDIR/SET)")
     parser.add_argument("--roster", help="roster CSV (a student column; name, email... "
                                          "fill the LMS files)")
     add_output_arguments(parser)
+    classdir.add_class_argument(parser)
     parser.set_defaults(func=run)
 
 
 def run(args):
     """Entry point of ``merge``: 0 when merged, 2 when the command cannot run."""
     try:
-        outputs = OutputOptions.from_args(args)
-        saved = _saved_results([Path(p) for p in args.outputs])
-        merged = merge(saved, Path(args.out), outputs)
+        klass = classdir.load(args.classdir) if args.classdir else None
+        shards = [open_results(Path(p)) for p in args.outputs]
+        names = sorted({n for book in shards for n in book.set_names()})
+        if not names:
+            raise UsageError("no saved results to merge")
+        if len(names) > 1 and args.out:
+            raise UsageError(f"the folders hold results of several sets: {', '.join(names)}")
+        if not args.out and klass is None:
+            raise UsageError("give --out (or --class CLASSDIR)")
+        recorded = {name: compare_settings(shards, name) for name in names}  # before writing
+        for set_name in names:
+            out = Path(args.out) if args.out else klass.out(set_name)
+            book = Gradebook(klass.gradebook if klass else out / "gradebook.sqlite")
+            outputs = OutputOptions.from_args(args, klass, set_name)
+            summary, students = merge(shards, set_name, out, book, outputs,
+                                      recorded[set_name])
+            for line in terminal_lines(summary):
+                print(f"merge: {line}", file=sys.stderr)
+            print(f"merge: {students} students from {len(args.outputs)} folders; wrote "
+                  f"{out / 'grades.csv'} and {out / 'report.html'}", file=sys.stderr)
     except UsageError as exc:
         print(f"merge: {exc}", file=sys.stderr)
         return 2
-    for line in terminal_lines(merged):
-        print(f"merge: {line}", file=sys.stderr)
-    print(f"merge: {merged.students} students from {len(args.outputs)} folders; wrote "
-          f"{Path(args.out) / 'grades.csv'} and {Path(args.out) / 'report.html'}", file=sys.stderr)
     return 0
 
 
-def _saved_results(outputs):
-    """``{student: (saved dict, its file, the feedback file)}`` over every output folder.
-
-    A student saved in two folders keeps the result saved last (and is named on stderr).
-    """
-    found = {}
-    for out in outputs:
-        store = out / ".grades"
-        if not store.is_dir():
-            raise UsageError(f"{out} holds no saved results (no {store}): is it a grade output?")
-        for path in sorted(store.glob("*.json")):
-            try:
-                saved = json.loads(path.read_text(encoding="utf-8"))
-                student = saved["result"]["student"]
-            except (OSError, ValueError, KeyError, TypeError):
-                print(f"merge: skipped {path}: not a saved result", file=sys.stderr)
-                continue
-            feedback = out / "feedback" / f"{path.stem}.md"
-            if student in found:
-                older = found[student]
-                if older[0].get("key") != saved.get("key"):
-                    print(f"merge: {student} is in two folders with different submissions; "
-                          f"keeping the one saved last", file=sys.stderr)
-                if path.stat().st_mtime < older[1].stat().st_mtime:
-                    continue
-            found[student] = (saved, path, feedback)
-    return found
+def open_results(folder):
+    """The gradebook of a grade output or class folder (an older output's ``.grades/``
+    folder read into one in memory)."""
+    path = folder / classdir.GRADEBOOK
+    if path.is_file():
+        return Gradebook(path)
+    if not (folder / ".grades").is_dir():
+        raise UsageError(f"{folder} holds no saved results (no {path}): is it a grade output?")
+    book = Gradebook(":memory:")
+    book.import_legacy(folder / ".grades")
+    return book
 
 
-def merge(saved, out, outputs=None):
-    """Copy the saved results and feedback into `out`; write the table and the report."""
-    sets = {s["result"]["set"] for s, _, _ in saved.values()}
-    if len(sets) > 1:
-        raise UsageError(f"the folders hold results of several sets: {', '.join(sorted(sets))}")
-    if not saved:
-        raise UsageError("no saved results to merge")
-    (out / ".grades").mkdir(parents=True, exist_ok=True)
-    (out / "feedback").mkdir(exist_ok=True)
-    for saved_result, path, feedback in saved.values():
-        target = out / ".grades" / path.name
-        if path.resolve() != target.resolve():
-            shutil.copyfile(path, target)
-        if feedback.is_file() and feedback.resolve() != (out / "feedback" / feedback.name).resolve():
-            shutil.copyfile(feedback, out / "feedback" / feedback.name)
-    results = {student: s["result"] for student, (s, _, _) in saved.items()}
-    part_ids = list(next(iter(results.values()))["parts"])
-    final, summary = finish(out, sets.pop(), part_ids, results, outputs)
-    for student, result in final.items():   # overrides, hand grades, late work: rewritten
-        if result is not results[student]:
-            (out / "feedback" / f"{student}.md").write_text(feedback_text(result),
-                                                           encoding="utf-8")
-    return summary
+def compare_settings(shards, set_name):
+    """The settings the shards recorded for `set_name` (UsageError naming a difference)."""
+    seen = [(book, book.settings(set_name)) for book in shards
+            if set_name in book.set_names()]
+    recorded = [(book, s) for book, s in seen if s is not None]
+    for name in COMPARED:
+        values = {repr(s.get(name)) for _, s in recorded}
+        if len(values) > 1:
+            shown = "; ".join(f"{b.path}: {s.get(name)!r}" for b, s in recorded)
+            raise UsageError(f"the shards of {set_name} were graded with different settings: "
+                             f"{name} ({shown})")
+    return recorded[0][1] if recorded else {}
+
+
+def merge(shards, set_name, out, book, outputs, recorded):
+    """Merge the `shards`' rows of `set_name` into `book`; write `out`'s files from it, with
+    the `recorded` settings (:func:`compare_settings`). Returns ``(summary, students)``."""
+    for shard in shards:
+        if shard.path.resolve() != book.path.resolve():
+            book.absorb(shard, set_name)
+        for student, notes in shard.integrity(set_name).items():
+            known = book.integrity(set_name)
+            known[student] = list(dict.fromkeys(known.get(student, []) + notes))
+            book.set_integrity(set_name, known)
+    if recorded:
+        book.record_settings(set_name, recorded)
+    _copy_notes(book, set_name, recorded)
+    out.mkdir(parents=True, exist_ok=True)
+    final, summary = finish(out, set_name, book, outputs.with_recorded(recorded))
+    return summary, len(final)
+
+
+def _copy_notes(book, set_name, recorded):
+    """Copy notes across the whole class (each shard saw only its share): the set is loaded
+    again with the recorded source and secret, if they are here and still the same."""
+    from .copies import copy_notes
+    from .exercise import load_set
+    source, secret_path = recorded.get("source_path"), recorded.get("secret_path")
+    if not source or not secret_path or not Path(source).is_file():
+        return
+    from ..author.variants import read_secret
+    try:
+        exercise = load_set(set_name, source, read_secret(secret_path))
+    except (UsageError, ValueError) as exc:
+        print(f"merge: copy notes as the shards found them ({exc})", file=sys.stderr)
+        return
+    if exercise.digest != recorded.get("set_digest"):
+        print("merge: the set or the secret changed since grading: copy notes as the "
+              "shards found them", file=sys.stderr)
+        return
+    notes = book.integrity(set_name)
+    for student, extra in copy_notes(exercise, book.results(set_name)).items():
+        notes[student] = list(dict.fromkeys(notes.get(student, []) + extra))
+    book.set_integrity(set_name, notes)

@@ -116,7 +116,7 @@ def summarize(set_name, part_ids, results, slowest=5):
         slowest=sorted(timed, key=lambda t: -t[1])[:slowest], integrity=integrity,
         grader_errors=[(r["student"], str(r["status"])) for r in results if is_grader_error(r)],
         late=sorted(((r["student"], float(r["late_hours"])) for r in results
-                     if r.get("late_hours")), key=lambda t: -t[1]))
+                     if r.get("late_hours") is not None), key=lambda t: -t[1]))
 
 
 def _part(pid, maximum, results):

@@ -1,21 +1,31 @@
-"""``grades.csv``: the grade table (its columns are the contract)."""
+"""``grades.csv``: the grade table.
+
+The contract's columns come first (``student``, one per part, ``total``, ``max``,
+``status``); then the late work's own columns, to sort by: ``submitted`` (the upload time),
+``late_hours``, ``penalty`` (points deducted for lateness) and ``final`` (the points that
+count, equal to ``total``).
+"""
 import csv
 import os
 
 from .escape import cell
 from .feedback import num
 
+LATE_COLUMNS = ("submitted", "late_hours", "penalty", "final")
+
 
 def write_csv(path, ids, results):
-    """``grades.csv``: student, one column per part (`ids`, in order), total, max, status."""
+    """``grades.csv``: student, one column per part (`ids`, in order), total, max, status,
+    then submitted, late_hours, penalty, final."""
     tmp = path.with_suffix(".csv.tmp")
     with open(tmp, "w", newline="", encoding="utf-8") as f:
         out = csv.writer(f)
-        out.writerow(["student", *ids, "total", "max", "status"])
+        out.writerow(["student", *ids, "total", "max", "status", *LATE_COLUMNS])
         for r in sorted(results, key=lambda r: r["student"]):
             out.writerow([cell(r["student"]),
                           *(num(r["parts"][i]["points"]) for i in ids), num(r["total"]),
-                          num(r["max"]), cell(r["status"], limit=200)])
+                          num(r["max"]), cell(r["status"], limit=200),
+                          cell(r.get("submitted") or ""),
+                          "" if r.get("late_hours") is None else num(r["late_hours"]),
+                          num(r.get("penalty") or 0), num(r["total"])])
     os.replace(tmp, path)
-
-
