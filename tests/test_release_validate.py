@@ -152,3 +152,25 @@ def test_grade_refuses_a_source_without_full_marks(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "part fixed" in err and "not full marks" in err
     assert main(args + ["--force"]) == 0
+
+
+@pytest.mark.parametrize("line, reason", [
+    ("<!-- WRITTEN why_lock -->", "malformed WRITTEN line '<!-- WRITTEN why_lock -->'"),
+    ("<!-- WRITEN why_lock 2 -->", "unknown role word 'WRITEN'"),
+    ("# CHEKC fixed 2", "did you mean CHECK?"),
+])
+def test_malformed_role_lines_are_refused_one_line_each(tmp_path, capsys, line, reason):
+    """A WRITTEN line without points once crashed release; a misspelt role word released
+    with exit 0 and the part silently gone. Each is one line naming set, part and reason."""
+    root = tmp_path / "exercises"
+    (root / "source").mkdir(parents=True)
+    nb = source_notebook()
+    nb.cells.append(nbformat.v4.new_markdown_cell(line + "\n*Your answer:*"))
+    nb.cells.append(nbformat.v4.new_markdown_cell("<!-- WRITTEN other -->"))
+    nbformat.write(nb, root / "source" / "roles.ipynb")
+    code, text = run_release(root, capsys)
+    lines = [ln for ln in text.splitlines() if ln.startswith("release: refused: roles:")]
+    assert code == 1 and "Traceback" not in text
+    assert any(reason in ln and "part " in ln for ln in lines), lines
+    assert any("part other" in ln for ln in lines), lines          # every bad line is named
+    assert not (root / "release" / "roles.ipynb").exists()

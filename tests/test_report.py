@@ -137,8 +137,9 @@ def test_adjust_is_applied_last_and_shown(klass, tmp_path, capsys):
     assert rows["blank"]["total"] == "0"
     feedback = (merged / "feedback" / "post0.md").read_text()
     assert "Adjusted by your teacher from 0 to 1.5 points: the frames were right" in feedback
-    saved = json.loads((merged / ".grades" / "post0.json").read_text())
-    assert saved["result"]["total"] == 5  # the saved grade stays as graded
+    from rotlib.course.grade.gradebook import Gradebook
+    saved = Gradebook(merged / "gradebook.sqlite").results("zyz_euler")["post0"]
+    assert saved["total"] == 5  # the stored grade stays as graded
     adjust.write_text("student,part,points,reason\npost0,compose_fixed,9,too many\n")
     assert course_cli.main(["merge", str(out), "--out", str(merged), "--adjust", str(adjust)]) == 2
     assert "outside 0 to 2" in capsys.readouterr().err
@@ -189,8 +190,10 @@ def test_late_work_is_flagged_and_penalised(tmp_path, capsys):
         rows = {r["student"]: r for r in csv.DictReader(f)}
     assert rows["early"]["status"] == "ok" and rows["early"]["total"] == "7"
     assert rows["excused"]["status"] == "ok" and rows["excused"]["total"] == "7"
-    assert rows["late"]["status"] == "ok; late by 25.0 h"
-    assert rows["late"]["total"] == "5.6" and rows["late"]["my_zyz"] == "4"   # 2 days: -20 %
+    assert rows["late"]["status"] == "ok"        # lateness is its own columns, to sort by
+    assert (rows["late"]["late_hours"], rows["late"]["penalty"]) == ("25", "1.4")
+    assert rows["late"]["total"] == rows["late"]["final"] == "5.6"   # 2 days: -20 %
+    assert rows["late"]["my_zyz"] == "4" and rows["early"]["late_hours"] == ""
     assert "20 % of the points deducted" in (merged / "feedback" / "late.md").read_text()
     assert "## Late submissions (1)" in (merged / "report.md").read_text()
     assert course_cli.main(["merge", str(out), "--out", str(merged), "--deadline", "soon"]) == 2

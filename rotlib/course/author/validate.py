@@ -10,18 +10,63 @@ then grades the source itself with the real grader, as if a student had handed i
 solutions: every part must earn its full points. Errors are one line each,
 ``SET: part PART: reason``.
 """
+import difflib
 import inspect
 import math
+import re
 from pathlib import Path
 
 import numpy as np
 
-from .format import BEGIN, END, cell_role, load_source
+from .format import BEGIN, END, cell_role, load_source, parse_role
+from .written import written_role
+
+
+ROLE_WORDS = ("ANSWER", "CHECK", "HIDDEN", "WRITTEN", "VARIANT")
+_FIRST_WORD = re.compile(r"^\s*(?:<!--\s*)?#*\s*([A-Z][A-Z_]{3,})\b")
+
+
+def role_line_errors(notebook):
+    """One line per cell whose first line is a malformed role line: a WRITTEN line without
+    its points, a code role without what it needs, or a word close to a role word that is
+    none (``WRITEN``: the part would silently not exist)."""
+    errors = []
+    for number, cell in enumerate(notebook.get("cells", []), start=1):
+        source = cell.get("source", "")
+        first = ("".join(source) if isinstance(source, list) else source).split("\n", 1)[0]
+        m = _FIRST_WORD.match(first)
+        if m is None:
+            continue
+        word = m.group(1)
+        after = re.match(r"\s*([A-Za-z_][A-Za-z0-9_]*)", first[m.end():])
+        where = f"cell {number}" + (f", part {after.group(1)}" if after else "")
+        if word == "WRITTEN":
+            if written_role(cell) is None:
+                errors.append(f"{where}: malformed WRITTEN line {first.strip()!r} (points "
+                              "missing?): write '<!-- WRITTEN part points -->'")
+        elif word in ROLE_WORDS[:3] and cell.get("cell_type") == "code":
+            try:
+                parse_role(first)
+            except ValueError as exc:
+                errors.append(f"{where}: {exc}")
+        elif word not in ROLE_WORDS:
+            close = difflib.get_close_matches(word, ROLE_WORDS, n=1, cutoff=0.75)
+            if close:
+                errors.append(f"{where}: unknown role word {word!r} in "
+                              f"{first.strip()!r}: did you mean {close[0]}?")
+    return errors
 
 
 def static_errors(path):
     """Every authoring mistake of the source at `path` found without running it (strings)."""
+    import nbformat
     from ..checks import plan_check
+    try:
+        roles = role_line_errors(nbformat.read(path, as_version=4))
+    except (OSError, ValueError) as exc:
+        return [f"{Path(path).stem}: not a readable notebook ({exc})"]
+    if roles:
+        return [f"{Path(path).stem}: {e}" for e in roles]
     try:
         exercise = load_source(path)
     except ValueError as exc:
