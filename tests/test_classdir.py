@@ -270,3 +270,12 @@ def test_two_submissions_for_one_id_are_refused_for_it(tmp_path):
     found = submissions.submissions_in(tmp_path, "zyz_euler")
     assert set(found.files) == {"bobray"}
     assert found.refused["alicesmith"].startswith("refused: 2 submissions map to this id")
+
+
+def test_canvas_csv_keeps_the_canvas_user_id(tmp_path):
+    from rotlib.course.report.lms import canvas_rows
+    graded = [result("smithjohn", 2, 5, lms_id="12345"), result("ann", 0, 5)]
+    roster = {"ann": {"student": "ann", "sis_login_id": "al7"}}
+    rows = canvas_rows(graded, "HW", roster)
+    assert ["smithjohn", "12345", "", "", "", "7"] in rows
+    assert ["ann", "", "", "al7", "", "5"] in rows

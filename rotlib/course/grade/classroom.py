@@ -226,6 +226,8 @@ class _Store:
         result["submitted_from"] = upload.get("origin") or ("file time" if path else None)
         if upload.get("late_marker"):
             result["late_marker"] = True
+        if found is not None and found.lms_ids.get(student):
+            result["lms_id"] = found.lms_ids[student]   # Canvas's user id, for canvas.csv
         if found is not None and found.notes.get(student):
             result["submission_notes"] = list(found.notes[student])
 

@@ -11,7 +11,9 @@
   show "José" rather than "JosÃ©".
 
 Optional roster columns fill the identities: ``name``, ``email``, ``canvas_id``,
-``sis_user_id``, ``sis_login_id``, ``section``; without them the student id stands in.
+``sis_user_id``, ``sis_login_id``, ``section``. Canvas's user id from a bulk download's file
+names (``smithjohn_12345_...``) fills ``ID`` when the roster has none; without either, the
+student id stands in as ``SIS Login ID``.
 """
 import csv
 import os
@@ -45,9 +47,10 @@ def canvas_rows(results, assignment, roster=None):
             ["Points Possible", "", "", "", "", num(maximum)]]
     for r in sorted(results, key=lambda r: r["student"]):
         who = roster.get(r["student"], {})
-        rows.append([who.get("name") or r["student"], who.get("canvas_id", ""),
-                     who.get("sis_user_id", ""), who.get("sis_login_id") or r["student"],
-                     who.get("section", ""), num(r["total"])])
+        canvas_id = who.get("canvas_id") or r.get("lms_id") or ""
+        login = who.get("sis_login_id") or ("" if canvas_id else r["student"])
+        rows.append([who.get("name") or r["student"], canvas_id, who.get("sis_user_id", ""),
+                     login, who.get("section", ""), num(r["total"])])
     return rows
 
 
