@@ -133,7 +133,7 @@ def test_grading_with_variants_and_copy_detection(course):
         assert {r["student"]: r["fixed"] for r in csv.DictReader(f)}["dave"] == "2"
 
 
-def test_gradescope_draws_the_student_of_the_submission_metadata(course, tmp_path):
+def test_gradescope_draws_the_student_of_the_submission_metadata(course, tmp_path, capsys):
     folder = course["root"] / "release" / "tiny"
     formula = "R_a = rl.rotz(alpha) @ {'x': rl.rotx, 'y': rl.roty}[axis](0.4)"
     ag = tmp_path / "autograder"
@@ -147,6 +147,67 @@ def test_gradescope_draws_the_student_of_the_submission_metadata(course, tmp_pat
         {"users": [{"email": "alice.x@example.edu", "sid": "alice", "name": "Alice"}]}))
     assert course_cli.main(common + ["--results", str(ag / "r1.json")]) == 0
     assert json.loads((ag / "r1.json").read_text())["score"] == 2
-    (ag / "submission_metadata.json").write_text(json.dumps({"users": [{"email": "bob@x"}]}))
+    (ag / "submission_metadata.json").write_text(json.dumps(
+        {"users": [{"email": "bob@x", "sid": "bob"}]}))
     assert course_cli.main(common + ["--results", str(ag / "r2.json")]) == 0
-    assert json.loads((ag / "r2.json").read_text())["score"] == 0   # bob's numbers, not these
+    # alice's copy handed in by bob: graded on the numbers of the copy (what the student
+    # saw), and the mismatch named for the teacher, never guessed
+    assert json.loads((ag / "r2.json").read_text())["score"] == 2
+    assert "the copy was released for 'alice', not 'bob'" in capsys.readouterr().err
+    # a blank sid: no numbers drawn for the e-mail's name (never released), a grader error
+    for users in ([{"email": "alice.x@example.edu", "sid": ""}], [{"email": "a@x"}]):
+        (ag / "submission_metadata.json").write_text(json.dumps({"users": users}))
+        assert course_cli.main(common + ["--results", str(ag / "r3.json")]) == 3
+        data = json.loads((ag / "r3.json").read_text())
+        assert data["score"] == 0 and "Student ID in Gradescope's roster" in data["output"]
+
+
+def test_seeds_of_students_and_hidden_inputs_are_separate():
+    """The id ``hidden`` once drew the very stream of the hidden inputs."""
+    assert variants.seed("tiny", "hidden", b"k") != variants.seed("tiny", "", b"k",
+                                                                 domain="hidden")
+    hidden = "HIDDEN = [float(rng.uniform())]"
+    drawn = variants.hidden_inputs_source(hidden, "tiny", b"k")
+    as_student = variants.draw("x = float(rng.uniform())", "tiny", "hidden", b"k")["x"]
+    assert repr(as_student) not in drawn
+
+
+def test_a_copy_is_graded_on_the_numbers_it_was_released_for(course, tmp_path, monkeypatch):
+    """Alice hands in under another name (a renamed LMS account): graded on her copy's
+    numbers, the mismatch named; and `grade --secret` works with a fresh temporary folder
+    (the source is validated on its own numbers, the cache keyed by the secret)."""
+    import tempfile
+    fresh = tmp_path / "fresh-tmp"
+    fresh.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(fresh))
+    folder, subs = course["root"] / "release" / "tiny", tmp_path / "subs"
+    subs.mkdir()
+    formula = "R_a = rl.rotz(alpha) @ {'x': rl.rotx, 'y': rl.roty}[axis](0.4)"
+    nbformat.write(_solve(nbformat.read(folder / "alice.ipynb", as_version=4), formula),
+                   subs / "alicedoe.ipynb")
+    out = tmp_path / "out"
+    assert course_cli.main(["grade", "tiny", str(subs), "--out", str(out), "--source",
+                            str(course["root"] / "source" / "tiny.ipynb"),
+                            "--secret", str(course["secret"])]) == 0
+    with open(out / "grades.csv", newline="") as f:
+        rows = {r["student"]: r for r in csv.DictReader(f)}
+    assert rows["alicedoe"]["fixed"] == "2"
+    assert "the copy was released for 'alice', not 'alicedoe'" in (out / "report.md").read_text()
+    assert any(fresh.iterdir())     # the source's marks were cached there
+
+
+def test_the_validation_cache_ignores_planted_and_edited_entries(tmp_path, monkeypatch):
+    import os
+    import tempfile
+    from rotlib.course.grade import trust
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    trust._save("k1", {"fixed": [2.0, 2.0, ""]})
+    assert trust._load("k1") == {"fixed": (2.0, 2.0, "")}
+    entry = trust.cache_folder() / "k1.json"
+    entry.write_text(entry.read_text().replace("2.0, 2.0", "0.0, 2.0"))   # edited
+    assert trust._load("k1") is None
+    (trust.cache_folder() / "k2.json").write_text(json.dumps(
+        {"marks": json.dumps({"fixed": [2.0, 2.0, ""]}), "mac": "0" * 64}))   # planted
+    assert trust._load("k2") is None
+    os.chmod(trust.cache_folder(), 0o777)     # others may write there: not used at all
+    assert trust.cache_folder() is None and trust._load("k1") is None

@@ -21,12 +21,15 @@ NOTEBOOK_METADATA = {
 (JupyterLab rewrites a partial one on opening, and the notebook would show as modified)."""
 
 
-def _release_cell(set_name, index, cell, params_source=None):
+def _release_cell(set_name, index, cell, params_source=None, student=variants.GENERIC):
     """The student's version of one source cell, or ``None`` if it is instructor-only;
-    the VARIANT cell becomes `params_source` (the student's numbers)."""
+    the VARIANT cell becomes `params_source` (the student's numbers), and a student's copy
+    says in its metadata whose numbers they are."""
     import nbformat
     if variants.is_variant_cell(cell):
-        new = nbformat.v4.new_code_cell(params_source)
+        meta = {"rotlib": {"set": set_name, "role": "VARIANT", "student": student}} \
+            if student != variants.GENERIC else {}
+        new = nbformat.v4.new_code_cell(params_source, metadata=meta)
         new["id"] = release_cell_id(set_name, index, cell)
         return new
     role = cell_role(cell)
@@ -52,7 +55,7 @@ def release_notebook(source_path, student=variants.GENERIC, secret=None):
     variant = variants.variant_source(exercise.notebook)
     params = variants.params_cell_source(
         variants.draw(variant, exercise.name, student, secret), student) if variant else None
-    cells = [_release_cell(exercise.name, i, c, params)
+    cells = [_release_cell(exercise.name, i, c, params, student if secret else variants.GENERIC)
              for i, c in enumerate(exercise.notebook.cells)]
     nb = nbformat.v4.new_notebook(cells=[c for c in cells if c is not None],
                                   metadata=_metadata(exercise.notebook))

@@ -18,8 +18,13 @@ seed:
   from the id, so nothing about the numbers travels with the submission;
 - everyone else (the generic release for self-study, a grade run without ``--secret``, the
   instructor's own run of the source through :func:`variant_rng`): the set's public numbers;
-- HIDDEN inputs that use ``rng``: drawn once per class from ``seed(set, "hidden", K)``, so the
-  public source does not reveal the graded inputs when a secret is used.
+- HIDDEN inputs that use ``rng``: drawn once per class from a seed of their own domain
+  (``seed(set, "", K, domain="hidden")``), so the public source does not reveal the graded
+  inputs when a secret is used, and no student id (not even ``hidden``) draws the same
+  stream: the two kinds of seed hash different labels.
+
+A student's copy says whose numbers it holds: its numbers cell's ``metadata.rotlib.student``
+(:func:`released_for`), which ``grade`` checks against the id the file name gives.
 
 The secret is a file kept outside the repository (any bytes; 32 random bytes will do:
 ``python -c "import secrets; print(secrets.token_hex(32))" > ~/course-secret``).
@@ -60,9 +65,21 @@ def variant_source(notebook):
     return cells[0]["source"].split("\n", 1)[1] if cells else None
 
 
-def seed(set_name, who=GENERIC, secret=None):
-    """The 128-bit seed of `who`'s numbers in `set_name` (with the class `secret`, bytes)."""
-    h = hashlib.sha256(b"rotlib-variant\0" + set_name.encode() + b"\0" + str(who).encode())
+DOMAINS = ("variant", "hidden")
+"""What a seed is for: a student's numbers, or the class's hidden inputs (never the same)."""
+
+
+def seed(set_name, who=GENERIC, secret=None, domain="variant"):
+    """The 128-bit seed of `who`'s numbers in `set_name` (with the class `secret`, bytes);
+    `domain` ``"hidden"`` for the hidden inputs.
+
+    >>> seed("s", "hidden") != seed("s", "", domain="hidden")
+    True
+    """
+    if domain not in DOMAINS:
+        raise ValueError(f"domain is one of {DOMAINS}, not {domain!r}")
+    h = hashlib.sha256(b"rotlib-" + domain.encode() + b"\0" + set_name.encode() + b"\0"
+                       + str(who).encode())
     if secret is not None and who != GENERIC:
         h.update(b"\0" + hashlib.sha256(secret).digest())
     return int.from_bytes(h.digest()[:16], "big")
@@ -119,7 +136,7 @@ def hidden_inputs_source(hidden_source, set_name, secret=None):
     not use ``rng`` comes back as it is."""
     if hidden_source is None or "rng" not in hidden_source:
         return hidden_source
-    ns = _namespace(variant_rng(set_name, "hidden", secret))
+    ns = _namespace(np.random.default_rng(seed(set_name, "", secret, domain="hidden")))
     exec(hidden_source, ns)  # noqa: S102 -- the instructor's own code
     return f"HIDDEN = {literal(list(ns['HIDDEN']))}\n"
 
@@ -143,6 +160,16 @@ def params_cell_source(params, student=GENERIC):
               for name, value in params.items()]
     shown = ", ".join(f"{name} = {{{name}!r}}" for name in params)
     return "\n".join(lines + [f'print(f"{shown}")'])
+
+
+def released_for(notebook):
+    """The student id a released copy was written for (its numbers cell's metadata), or
+    None (the generic copy, or the metadata deleted)."""
+    for cell in notebook.get("cells", []):
+        meta = cell.get("metadata", {}).get("rotlib")
+        if isinstance(meta, dict) and meta.get("role") == "VARIANT" and meta.get("student"):
+            return str(meta["student"])
+    return None
 
 
 def read_secret(path, project=None):

@@ -1,5 +1,6 @@
 """A class graded: saved results, parallel workers, progress on the terminal."""
 import hashlib
+import json
 import queue
 import statistics
 import sys
@@ -57,8 +58,11 @@ def grade_all(exercise, found, outdir, options, jobs, regrade=(), outputs=None, 
                   "the kernels graded beside it (their limits, their priority)", file=sys.stderr)
             jobs = 1
     try:
-        jobs_todo = {s: (exercise, s, p) for s, p in todo.items()}
+        copies = {s: _released_for(exercise, p) for s, p in todo.items()}
+        jobs_todo = {s: (exercise.numbered_for(copies[s]) if copies[s] else exercise, s, p)
+                     for s, p in todo.items()}
         for student, result, seconds in _run_parallel(jobs_todo, options, jobs):
+            _say_whose_numbers(student, copies[student], result)
             result["unsandboxed"] = not sandbox.landlock_abi()
             result["isolation"] = isolation.mode()
             result["seconds"] = round(seconds, 3)
@@ -78,6 +82,35 @@ def grade_all(exercise, found, outdir, options, jobs, regrade=(), outputs=None, 
                             {s: r for s, r in results.items() if is_grader_error(r)})
     progress.summary(outdir, results, terminal_lines(summary))
     return results
+
+
+def _released_for(exercise, path):
+    """The id whose numbers the copy at `path` holds (its metadata), or None: a set without
+    per-student numbers, no secret, the generic copy, or a file that does not read."""
+    if not (exercise.has_variants and exercise.secret is not None):
+        return None
+    from ..author.variants import released_for
+    from ..execute.notebook import MAX_SUBMISSION
+    try:
+        if Path(path).stat().st_size > MAX_SUBMISSION:
+            return None
+        return released_for(json.loads(Path(path).read_bytes()))
+    except (OSError, ValueError, AttributeError, TypeError):
+        return None
+
+
+def _say_whose_numbers(student, copy_id, result):
+    """A copy released for another id than the submission's: graded on the copy's numbers
+    (the ones the student saw), and named for the teacher, never guessed."""
+    if not copy_id:
+        return
+    result["numbers_of"] = copy_id
+    if copy_id == student:
+        return
+    note = (f"the copy was released for {copy_id!r}, not {student!r}: graded on "
+            f"{copy_id}'s numbers; check which student this is")
+    result.setdefault("integrity", []).append(note)
+    print(f"grade: {student}: {note}", file=sys.stderr)
 
 
 def _say_isolation():

@@ -22,7 +22,7 @@ def copy_notes(exercise, results):
     if not exercise.has_variants:
         return {}
     students = sorted(results)
-    params = {s: exercise.params(s) for s in students}
+    params = {s: exercise.params(results[s].get("numbers_of") or s) for s in students}
     params[GENERIC] = exercise.params(GENERIC) if exercise.secret is not None else None
     notes = {}
     for part in exercise.parts:

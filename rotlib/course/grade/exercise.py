@@ -42,16 +42,28 @@ class ExerciseSet:
         """Does the set draw per-student numbers?"""
         return self.variant_source is not None
 
+    numbers_of = None
+    """The id whose numbers every submission is graded on (:meth:`numbered_for`), if fixed."""
+
     def params(self, student):
         """The numbers of `student` (the public ones without a secret)."""
         who = student if self.secret is not None else variants.GENERIC
         return variants.draw(self.variant_source, self.name, who, self.secret)
 
     def for_student(self, student):
-        """This set as `student` is graded on it (itself when the set has no variants)."""
+        """This set as `student` is graded on it (itself when the set has no variants): on
+        their own numbers, or those of :attr:`numbers_of` when set."""
         if not self.has_variants:
             return self
-        return self.with_params(self.params(student))
+        return self.with_params(self.params(self.numbers_of or student))
+
+    def numbered_for(self, who):
+        """This set graded on the numbers of `who` whoever the student (the id a copy was
+        released for; :data:`~..author.variants.GENERIC`: the public numbers)."""
+        clone = ExerciseSet.__new__(ExerciseSet)
+        clone.__dict__.update(self.__dict__)
+        clone.numbers_of = who
+        return clone
 
     def with_params(self, params):
         """This set with the numbers `params` in every check."""

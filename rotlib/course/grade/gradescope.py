@@ -16,7 +16,11 @@ from ..report.gradescope import results_json
 from .classroom import grade_all
 from .options import Options
 from .submissions import SYMLINK, Found, pick_in_folder
-from .verdict import is_grader_error, not_graded
+from .verdict import grader_error, is_grader_error, not_graded
+
+NO_SID = ("no student id (sid) in submission_metadata.json, and this set draws per-student "
+          "numbers: fill in each student's Student ID in Gradescope's roster (the ids of the "
+          "release roster), then regrade")
 
 
 def run(args, exercise):
@@ -30,8 +34,10 @@ def run(args, exercise):
         not folder.is_symlink() else (None, None, SYMLINK if folder.is_symlink() else None)
     for line in skipped:
         print(f"grade: skipped {line}", file=sys.stderr)
-    student = _student_id(folder, exercise)
-    if path is None:
+    student, missing = _student_id(folder, exercise)
+    if missing:
+        result = grader_error(exercise, "submission", missing)
+    elif path is None:
         result = not_graded(exercise, student,
                             status if status == SYMLINK else "no notebook submitted")
     else:
@@ -54,20 +60,22 @@ def run(args, exercise):
 
 
 def _student_id(submission_dir, exercise):
-    """The id a set with per-student numbers draws them from: Gradescope's
-    ``submission_metadata.json`` (beside the submission folder) names the student; its
-    ``sid`` (the student id the course roster gives Gradescope), else the e-mail's local part.
-    Without per-student numbers, or without the file, the id does not matter: "submission"."""
+    """``(id, problem)``: the id a set with per-student numbers draws them from, Gradescope's
+    ``submission_metadata.json`` (beside the submission folder) ``sid``, the student id the
+    course roster gives Gradescope. A blank or missing ``sid`` is a problem (a grader error:
+    numbers drawn for another id, such as the e-mail's name, were never released). Without
+    per-student numbers the id does not matter: "submission"."""
     if not (exercise.has_variants and exercise.secret is not None):
-        return "submission"
+        return "submission", None
     meta = Path(submission_dir).parent / "submission_metadata.json"
     try:
-        user = json.loads(meta.read_text(encoding="utf-8"))["users"][0]
-        sid = str(user.get("sid") or "").strip() or str(user["email"]).split("@")[0]
+        sid = str(json.loads(meta.read_text(encoding="utf-8"))["users"][0].get("sid")
+                  or "").strip()
     except (OSError, ValueError, KeyError, IndexError, TypeError, AttributeError):
-        print(f"grade: WARNING: no student in {meta}: this set's per-student numbers cannot "
-              "be drawn; graded on the public numbers", file=sys.stderr)
-        return "submission"
+        sid = ""
+    if not sid:
+        print(f"grade: {NO_SID}", file=sys.stderr)
+        return "submission", NO_SID
     print(f"grade: student {sid!r} (from {meta.name}): graded on their own numbers",
           file=sys.stderr)
-    return sid
+    return sid, None
