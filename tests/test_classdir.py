@@ -279,3 +279,22 @@ def test_canvas_csv_keeps_the_canvas_user_id(tmp_path):
     rows = canvas_rows(graded, "HW", roster)
     assert ["smithjohn", "12345", "", "", "", "7"] in rows
     assert ["ann", "", "", "al7", "", "5"] in rows
+
+
+def test_the_report_tells_roster_submitted_and_graded_apart(tmp_path):
+    out = tmp_path / "out"
+    book = shard(out, [result("ann", 2, 5, written={"why": {"text": "A.", "max": 3.0}}),
+                       result("bob", 0, 5, written={"why": {"text": "B.", "max": 3.0}})])
+    book.mark("zyz_euler", "ann", "why", "A.", 3.0, "Good.")
+    roster = tmp_path / "roster.csv"
+    roster.write_text("student\nann\nbob\ncy\ndee\n")
+    adjust = tmp_path / "adjust.csv"
+    adjust.write_text("student,part,points,reason\nbob,compose_fixed,1,regrade request\n")
+    assert course_cli.main(["report", "--out", str(out), "--roster", str(roster),
+                            "--adjust", str(adjust)]) == 0
+    md = (out / "report.md").read_text()
+    assert "4 on the roster, 2 submitted, 2 graded" in md
+    assert "| why | 3 | 2 | 1 | 3.00 | 1 |" in md          # answered, marked, mean, pending
+    assert "## Adjustments (1)" in md and "bob, compose_fixed: 0 → 1 points: regrade" in md
+    html = (out / "report.html").read_text()
+    assert "<h2>Written parts</h2>" in html and "<h2>Adjustments (1)</h2>" in html

@@ -419,6 +419,13 @@ def test_feedback_shows_no_expected_answers(graded):
             assert leak not in text, (path.name, leak)
 
 
+def _graded_at(out):
+    """``{student: when graded}`` of the gradebook of a grade output."""
+    import sqlite3
+    with sqlite3.connect(out / "gradebook.sqlite") as db:
+        return dict(db.execute("SELECT student, graded_at FROM submissions"))
+
+
 def test_resume_after_kill(graded, tmp_path):
     """Kill a run mid-way, rerun: every row present, graded ones not graded again."""
     paths, out = graded["paths"], tmp_path / "out"
@@ -436,13 +443,12 @@ def test_resume_after_kill(graded, tmp_path):
             proc.kill()
             break
     proc.wait()
-    saved = {p.stem: p.stat().st_mtime_ns for p in (out / ".grades").glob("*.json")}
+    saved = _graded_at(out)
     assert 2 <= len(saved) < 5 and not (out / "grades.csv").exists()
     rerun = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert rerun.returncode == 0, rerun.stderr
     assert f"{len(saved)} of 5 already graded" in rerun.stderr
-    for name, mtime in saved.items():
-        assert (out / ".grades" / f"{name}.json").stat().st_mtime_ns == mtime
+    assert {s: t for s, t in _graded_at(out).items() if s in saved} == saved  # not regraded
     with open(out / "grades.csv", newline="") as f:
         rows = {r["student"]: r for r in csv.DictReader(f)}
     assert len(rows) == 5 and rows["correct"]["total"] == "5"

@@ -139,7 +139,8 @@ def apply_manual(results, manual):
                 message = "Graded by your teacher."
             result["parts"][pid] = {"points": points or 0.0, "max": w["max"], "message": message,
                                     "mistake": "not_answered" if empty and points is None else None,
-                                    "notes": [], "written": True}
+                                    "notes": [], "written": True,
+                                    "pending": points is None and not empty}
         result["total"] = round(sum(p["points"] for p in result["parts"].values()), 4)
         result["max"] = round(sum(p["max"] for p in result["parts"].values()), 4)
     return out

@@ -168,7 +168,9 @@ def finish(outdir, set_name, book, outputs=None, unsaved=None):
     book.set_grades(set_name, final)
     part_ids = list(template["parts"])
     part_ids += [pid for pid in _written_ids(results) if pid not in part_ids]
-    summary = write_class_outputs(outdir, set_name, part_ids, final.values())
+    late = outputs.deadline is not None or bool(outputs.extensions) or any(
+        r.get("late_hours") is not None for r in final.values())
+    summary = write_class_outputs(outdir, set_name, part_ids, final.values(), late)
     write_lms_files(outdir, list(final.values()), outputs.formats,
                     outputs.assignment or set_name, roster)
     if outputs.excel:

@@ -5,10 +5,11 @@ and ``merge``): ``grades.csv``, ``report.md`` and ``report.html``.
 """
 
 
-def write_class_outputs(outdir, set_name, part_ids, results):
-    """Write the class's table and report in `outdir`; return the report's summary."""
+def write_class_outputs(outdir, set_name, part_ids, results, late=False):
+    """Write the class's table and report in `outdir`; return the report's summary.
+    With `late` (the run has a deadline), the table has the late work's columns too."""
     from .classreport import write_report
     from .table import write_csv
     results = list(results)
-    write_csv(outdir / "grades.csv", part_ids, results)
+    write_csv(outdir / "grades.csv", part_ids, results, late)
     return write_report(outdir, set_name, part_ids, results)

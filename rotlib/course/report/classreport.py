@@ -26,8 +26,10 @@ def write_report(outdir, set_name, part_ids, results):
 
 def terminal_lines(summary):
     """A few lines for the end of ``grade``: the mean, and each part's commonest mistake."""
+    absent = summary.students - summary.submitted
     lines = [f"class: {len(summary.totals)} graded, mean {summary.mean_total:.1f} / "
-             f"{summary.max:g}"]
+             f"{summary.max:g}" + (f" ({summary.students} on the roster, "
+                                   f"{summary.submitted} submitted)" if absent else "")]
     for p in summary.parts:
         top = p.mistakes[0] if p.mistakes else None
         common = f"; most common mistake: {top[1]} ({len(top[2])})" if top else ""
@@ -38,6 +40,10 @@ def terminal_lines(summary):
                      "calls, answers fitting another student's numbers): see the report")
     if summary.late:
         lines.append(f"  {len(summary.late)} late submission(s)")
+    pending = sum(w.pending for w in summary.written)
+    if pending:
+        lines.append(f"  {pending} written answer(s) waiting for your marks: "
+                     "`python -m rotlib.course mark` or written.csv")
     if summary.grader_errors:
         lines.append(f"  {len(summary.grader_errors)} grader error(s): rerun to grade them")
     return lines
@@ -61,8 +67,7 @@ def _names(students):
 def markdown(summary):
     """The report as Markdown."""
     s = summary
-    out = [f"# Class report: {_md(s.set_name)}", "",
-           f"{s.students} submissions, {len(s.totals)} graded; mean total "
+    out = [f"# Class report: {_md(s.set_name)}", "", _counts(s) + f"; mean total "
            f"{s.mean_total:.2f} of {s.max:g}.", "", "## Parts", "",
            "| part | max | mean | full points |", "|---|---|---|---|"]
     out += [f"| {_md(p.id)} | {p.max:g} | {p.mean:.2f} | {p.full} of {p.graded} "
@@ -72,6 +77,12 @@ def markdown(summary):
         out.append(f"**{_md(p.id)}**" + ("" if p.mistakes else ": no named mistake"))
         out += [f"- {_md(label)}: {len(who)} of {p.graded}: {_names(who)}"
                 for _, label, who in p.mistakes]
+        out.append("")
+    if s.written:
+        out += ["## Written parts", "", "| part | max | answered | marked | mean of the marked "
+                "| pending |", "|---|---|---|---|---|---|"]
+        out += [f"| {_md(w.id)} | {w.max:g} | {w.answered} | {w.marked} | {w.mean:.2f} | "
+                f"{w.pending} |" for w in s.written]
         out.append("")
     counts, edges = histogram(s.totals.values(), s.max)
     out += ["## Totals", "", "| total | students |", "|---|---|"]
@@ -84,6 +95,11 @@ def markdown(summary):
     if s.integrity:
         out += ["", "## Integrity notes (for the teacher only)", ""]
         out += [f"- {_md(student)}: {_md(note)}" for student, note in s.integrity]
+    if s.adjustments:
+        out += ["", f"## Adjustments ({len(s.adjustments)})", ""]
+        out += [f"- {_md(st)}, {_md(part)}: {a:g} → {b:g} points" + (f": {_md(why)}" if why
+                                                                     else "")
+                for st, part, a, b, why in s.adjustments]
     if s.late:
         out += ["", f"## Late submissions ({len(s.late)})", ""]
         out += [f"- {_md(st)}: {h:.1f} h after the deadline" for st, h in s.late]
@@ -91,6 +107,13 @@ def markdown(summary):
         out += ["", "## Slowest submissions", ""]
         out += [f"- {_md(st)}: {t:.1f} s ({_md(status)})" for st, t, status in s.slowest]
     return "\n".join(out) + "\n"
+
+
+def _counts(s):
+    """"30 on the roster, 9 submitted, 9 graded" (without absentees: "9 submissions, ...")."""
+    if s.students != s.submitted:
+        return f"{s.students} on the roster, {s.submitted} submitted, {len(s.totals)} graded"
+    return f"{s.students} submissions, {len(s.totals)} graded"
 
 
 def _share(k, n):
@@ -120,7 +143,7 @@ def page(summary):
     """The report as one self-contained HTML page (inline CSS and SVG, no script)."""
     s = summary
     body = [f"<h1>Class report: {_h(s.set_name)}</h1>",
-            f"<p class='lede'>{s.students} submissions, {len(s.totals)} graded; mean total "
+            f"<p class='lede'>{_h(_counts(s))}; mean total "
             f"<b>{s.mean_total:.2f}</b> of {s.max:g}.</p>"]
     if s.grader_errors:
         body.append(f"<p class='warn'>{len(s.grader_errors)} submission(s) hit a grader "
@@ -151,6 +174,18 @@ def page(summary):
         body.append("<h2>Integrity notes <span class='who'>(for the teacher only)</span></h2>"
                     "<table>" + "".join(f"<tr><td>{_h(a)}</td><td>{_h(b)}</td></tr>"
                                         for a, b in s.integrity) + "</table>")
+    if s.written:
+        body.append("<h2>Written parts</h2><table><tr><th>part</th><th>max</th><th>answered"
+                    "</th><th>marked</th><th>mean of the marked</th><th>pending</th></tr>"
+                    + "".join(f"<tr><td>{_h(w.id)}</td><td class='n'>{w.max:g}</td><td "
+                              f"class='n'>{w.answered}</td><td class='n'>{w.marked}</td><td "
+                              f"class='n'>{w.mean:.2f}</td><td class='n'>{w.pending}</td></tr>"
+                              for w in s.written) + "</table>")
+    if s.adjustments:
+        body.append(f"<h2>Adjustments ({len(s.adjustments)})</h2><table>" + "".join(
+            f"<tr><td>{_h(st)}</td><td>{_h(part)}</td><td class='n'>{a:g} → {b:g}</td>"
+            f"<td class='who'>{_h(why)}</td></tr>" for st, part, a, b, why in s.adjustments)
+            + "</table>")
     if s.late:
         body.append(f"<h2>Late submissions ({len(s.late)})</h2><table>" + "".join(
             f"<tr><td>{_h(st)}</td><td class='n'>{h:.1f} h late</td></tr>" for st, h in s.late)

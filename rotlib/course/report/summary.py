@@ -64,6 +64,23 @@ class PartSummary:
 
 
 @dataclass
+class WrittenSummary:
+    """One written part across the class: what is marked and what waits for the teacher."""
+    id: str
+    max: float
+    answered: int
+    marked: int
+    mean: float                   # over the marked answers (0 if none)
+
+    @property
+    def pending(self):
+        return self.answered - self.marked
+
+
+NO_SUBMISSION = "no submission"
+
+
+@dataclass
 class ClassSummary:
     """A class's results: parts, totals, statuses, the slowest, integrity notes."""
     set_name: str
@@ -76,6 +93,9 @@ class ClassSummary:
     integrity: list               # [(student, note)]
     grader_errors: list           # [(student, status)]
     late: list = field(default_factory=list)   # [(student, hours late)], latest first
+    submitted: int = 0            # rows with a submission (not "no submission")
+    written: list = field(default_factory=list)      # [WrittenSummary]
+    adjustments: list = field(default_factory=list)  # [(student, part, from, to, reason)]
 
     @property
     def mean_total(self):
@@ -98,7 +118,8 @@ def summarize(set_name, part_ids, results, slowest=5):
         How many of the slowest submissions to name.
     """
     results = sorted(results, key=lambda r: r["student"])
-    counted = [r for r in results if not is_grader_error(r)]
+    submitted = [r for r in results if r["status"] != NO_SUBMISSION]
+    counted = [r for r in submitted if not is_grader_error(r)]   # a roster's absentee: no grade
     maxima = {pid: next((r["parts"][pid]["max"] for r in results if pid in r["parts"]), 0.0)
               for pid in part_ids}
     parts = [_part(pid, maxima[pid], counted) for pid in part_ids]
@@ -116,7 +137,24 @@ def summarize(set_name, part_ids, results, slowest=5):
         slowest=sorted(timed, key=lambda t: -t[1])[:slowest], integrity=integrity,
         grader_errors=[(r["student"], str(r["status"])) for r in results if is_grader_error(r)],
         late=sorted(((r["student"], float(r["late_hours"])) for r in results
-                     if r.get("late_hours") is not None), key=lambda t: -t[1]))
+                     if r.get("late_hours") is not None), key=lambda t: -t[1]),
+        submitted=len(submitted), written=_written(part_ids, counted),
+        adjustments=[(r["student"], a["part"], a["from"], a["to"], a.get("reason", ""))
+                     for r in results for a in r.get("adjustments", [])])
+
+
+def _written(part_ids, results):
+    """The :class:`WrittenSummary` of each written part (results after the marks)."""
+    out = []
+    for pid in part_ids:
+        parts = [r["parts"][pid] for r in results if r["parts"].get(pid, {}).get("written")]
+        if not parts:
+            continue
+        answered = [p for p in parts if p.get("mistake") != "not_answered"]
+        marked = [p for p in answered if not p.get("pending")]
+        out.append(WrittenSummary(pid, float(parts[0]["max"]), len(answered), len(marked),
+                                  mean(p["points"] for p in marked) if marked else 0.0))
+    return out
 
 
 def _part(pid, maximum, results):
