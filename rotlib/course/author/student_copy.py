@@ -9,7 +9,8 @@ Part of the source format: :mod:`rotlib.course.release` writes these copies to
 (a stale release is refused), so neither stage imports the other for it.
 """
 from . import variants
-from .format import cell_role, load_source, release_cell_id, strip_solution
+from .format import BEGIN, cell_role, load_source, release_cell_id, strip_solution
+from .written import written_role
 
 KEPT_CELL_METADATA = ("tags",)
 NOTEBOOK_METADATA = {
@@ -36,6 +37,9 @@ def _release_cell(set_name, index, cell, params_source=None, student=variants.GE
     if role and role.role == "HIDDEN":
         return None
     metadata = {k: cell.metadata[k] for k in KEPT_CELL_METADATA if k in cell.get("metadata", {})}
+    if written_role(cell) and BEGIN in cell.source:   # the model answer stays with the teacher
+        first, _, body = cell.source.partition("\n")
+        cell = nbformat.from_dict({**cell, "source": first + "\n" + strip_solution(body)})
     if cell.cell_type == "markdown":
         new = nbformat.v4.new_markdown_cell(cell.source, metadata=metadata)
     else:

@@ -116,6 +116,9 @@ def _marker_errors(cells):
         role = cell_role(cell)
         if role and role.role == "ANSWER":
             errors += [f"part {role.part}: ANSWER cell: {e}" for e in region_errors(cell.source)]
+        elif written_role(cell):    # a model answer: the release strips it too
+            errors += [f"part {written_role(cell)[0]}: WRITTEN cell: {e}"
+                       for e in region_errors(cell.source) if "no solution region" not in e]
         elif any(ln.strip() in (BEGIN, END) for ln in cell.source.splitlines()):
             what = f"the {role.role} cell of part {role.part}" if role else f"cell {number}"
             errors.append(f"{what} has solution markers, but only ANSWER cells are stripped")

@@ -6,13 +6,16 @@ cell as an HTML comment (invisible once rendered) or in a code cell as a comment
     <!-- WRITTEN why_pi 2 -->
     *Your answer (double-click to edit):*
 
-The student writes below that line. ``grade`` collects each student's text in
-``OUTDIR/written.csv`` (``student, part, answer, points, comment``) for the teacher to fill in,
+The student writes below that line. A model answer for the teacher (shown by ``mark``, never
+released) goes between ``### BEGIN SOLUTION`` and ``### END SOLUTION`` lines in that cell.
+``grade`` collects each student's text in the gradebook and ``OUTDIR/written.csv`` (``student, part, answer, points, comment``) for the teacher to fill in,
 and ``grade ... --manual written.csv`` (or ``merge ... --manual``) puts those points and
 comments into the grades, the feedback and the report.
 """
 import re
 from dataclasses import dataclass
+
+from .format import solution_lines, strip_solution
 
 _WRITTEN = re.compile(r"^\s*(?:<!--\s*)?#?\s*WRITTEN\s+([a-z][a-z0-9_]*)\s+(\d+(?:\.\d+)?)\s*"
                       r"(?:-->)?\s*$")
@@ -28,6 +31,8 @@ class WrittenPart:
     points: float
     cell_id: str | None
     prompt: str             # the cell's text below the role line in the source
+    model: str = ""         # the instructor's model answer (the cell's solution region)
+    question: str = ""      # the Markdown cell before it in the source: the question
 
 
 def _text(cell):
@@ -50,8 +55,8 @@ def written_parts(notebook):
     ValueError
         If a part id appears twice, or a line looks like a WRITTEN role but is malformed.
     """
-    parts, seen = [], set()
-    for cell in notebook.get("cells", []):
+    parts, seen, previous = [], set(), None
+    for cell, previous in zip(notebook.get("cells", []), [None, *notebook.get("cells", [])]):
         first = _text(cell).split("\n", 1)[0]
         role = written_role(cell)
         if role is None:
@@ -62,8 +67,12 @@ def written_parts(notebook):
         if role[0] in seen:
             raise ValueError(f"part {role[0]!r} has two WRITTEN cells")
         seen.add(role[0])
-        parts.append(WrittenPart(role[0], role[1], cell.get("id"),
-                                 _text(cell).split("\n", 1)[1] if "\n" in _text(cell) else ""))
+        body = _text(cell).split("\n", 1)[1] if "\n" in _text(cell) else ""
+        before = previous if previous is not None and previous.get("cell_type") == "markdown" \
+            else None
+        parts.append(WrittenPart(role[0], role[1], cell.get("id"), strip_solution(body),
+                                 "\n".join(solution_lines(body)).strip(),
+                                 _text(before).strip() if before is not None else ""))
     return parts
 
 

@@ -41,6 +41,7 @@ CREATE TABLE results (set_name TEXT, student TEXT, key TEXT, result TEXT,
 """The first version: the results only (kept to test the migration)."""
 
 SCHEMA = """
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT);
 CREATE TABLE IF NOT EXISTS students (id TEXT PRIMARY KEY, row TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS sets (name TEXT PRIMARY KEY, settings TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS submissions (
@@ -134,6 +135,13 @@ class Gradebook:
     def set_names(self):
         names = {n for (n,) in self.db.execute("SELECT DISTINCT set_name FROM submissions")}
         return sorted(names | {n for (n,) in self.db.execute("SELECT name FROM sets")})
+
+    def get_meta(self, key):
+        row = self.db.execute("SELECT value FROM meta WHERE key=?", (key,)).fetchone()
+        return row[0] if row else None
+
+    def set_meta(self, key, value):
+        self.db.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)", (key, value))
 
     # -- settings, roster -----------------------------------------------------------------
     def record_settings(self, set_name, settings):

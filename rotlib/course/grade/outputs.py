@@ -2,6 +2,7 @@
 the gradebook: the teacher's marks and overrides, late work, gradebook files for an LMS, a
 spreadsheet copy, the feedback."""
 import copy
+import hashlib
 import sys
 from dataclasses import dataclass, field
 
@@ -143,13 +144,16 @@ def finish(outdir, set_name, book, outputs=None, unsaved=None):
             r = results[student] = copy.deepcopy(results[student])
             r["integrity"] = list(r.get("integrity") or []) + \
                 [n for n in notes if n not in (r.get("integrity") or [])]
-    if (outdir / "written.csv").is_file():   # edited in place
-        import_marks(book, set_name, results, read_manual(outdir / "written.csv"),
-                     outputs.overwrite, str(outdir / "written.csv"))
+    in_place, written_key = outdir / "written.csv", f"written.csv:{outdir.resolve()}:{set_name}"
+    if in_place.is_file() and _digest(in_place) != book.get_meta(written_key):   # edited
+        import_marks(book, set_name, results, read_manual(in_place), outputs.overwrite,
+                     str(in_place))
     if outputs.manual:
         import_marks(book, set_name, results, outputs.manual, outputs.overwrite, "--manual")
     marks = current_marks(book, set_name, results)
     write_written_csv(outdir, results, marks)
+    if in_place.is_file():   # as written from the gradebook: not an edit to import next time
+        book.set_meta(written_key, _digest(in_place))
     final = apply_manual(results, marks)
     final = apply_lateness(final, outputs.deadline, roster, outputs.late_penalty,
                            outputs.grace_hours, outputs.late_cap, outputs.extensions)
@@ -182,6 +186,10 @@ def finish(outdir, set_name, book, outputs=None, unsaved=None):
                               or []})
         (feedback / f"{student}.md").write_text(text, encoding="utf-8")
     return final, summary
+
+
+def _digest(path):
+    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def _no_submission(template, student):
