@@ -298,3 +298,13 @@ def test_the_report_tells_roster_submitted_and_graded_apart(tmp_path):
     assert "## Adjustments (1)" in md and "bob, compose_fixed: 0 → 1 points: regrade" in md
     html = (out / "report.html").read_text()
     assert "<h2>Written parts</h2>" in html and "<h2>Adjustments (1)</h2>" in html
+
+
+def test_gradescope_results_say_which_points_wait_for_manual_grading():
+    from rotlib.course.report.gradescope import results_json
+    r = result("ann", 2, 5, written={"why_lock": {"text": "Because.", "max": 2.0}})
+    data = results_json(r, 1.0)
+    assert data["score"] == 7 and sum(t["max_score"] for t in data["tests"]) == 7
+    hand = next(t for t in data["tests"] if t["name"].startswith("why_lock"))
+    assert hand["max_score"] == 0 and "2 points pending manual grading" in hand["output"]
+    assert "Pending manual grading: why_lock (2 pt)" in data["output"]

@@ -12,7 +12,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from ..report.gradescope import results_json
+from ..report.gradescope import pending_written, results_json
 from .classroom import grade_all
 from .options import Options
 from .submissions import SYMLINK, Found, pick_in_folder
@@ -54,8 +54,10 @@ def run(args, exercise):
     graded_file = path.relative_to(folder).as_posix() if path is not None and skipped else None
     data = results_json(result, time.monotonic() - start, args.visibility, graded_file)
     results_path.write_text(json.dumps(data, indent=2), encoding="utf-8")
-    print(f"grade: {result['total']:g} / {result['max']:g} ({result['status']}); "
-          f"wrote {results_path}", file=sys.stderr)
+    pending = sum(points for _, points in pending_written(result))
+    print(f"grade: {result['total']:g} / {result['max']:g} ({result['status']})"
+          + (f", and {pending:g} points of written parts pending manual grading" if pending
+             else "") + f"; wrote {results_path}", file=sys.stderr)
     return 3 if is_grader_error(result) else 0
 
 
