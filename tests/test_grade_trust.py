@@ -361,3 +361,41 @@ def test_no_worker_can_start(tiny, tmp_path, monkeypatch):
     assert grade(tiny, subs, out) == 3
     assert rows(out)["alice"]["status"] == \
         "grader error: grading worker failed to start (OSError)"
+
+
+def test_a_class_graded_from_its_folder(tiny, tmp_path, capsys):
+    """`grade --class`: roster, deadline, late policy and LMS from class.toml; lateness from
+    the zip's entry times and Canvas's LATE, never from extraction; an unreadable member is
+    its student's row; Canvas's user id in canvas.csv; the gradebook holds it all."""
+    klass = tmp_path / "klass"
+    assert course_cli.main(["init", str(klass), "--set", "tiny"]) == 0
+    (klass / "roster.csv").write_text("student\nalice\nbob\ncarol\ndave\nabsent\n")
+    (klass / "class.toml").write_text(
+        '[class]\nroster = "roster.csv"\nlms = "canvas"\n[late]\npenalty_per_day = 0.1\n'
+        '[sets.tiny]\ndeadline = "2026-12-01T23:59+00:00"\nsubmissions = "tiny.zip"\n')
+    good = nbformat.writes(solved())
+    with zipfile.ZipFile(klass / "tiny.zip", "w") as zf:
+        for name, when in (("alice_11_1_tiny.ipynb", (2026, 11, 30, 12, 0, 0)),
+                           ("bob_12_2_tiny.ipynb", (2026, 12, 3, 12, 0, 0)),
+                           ("carol_LATE_13_3_tiny.ipynb", (2026, 11, 30, 12, 0, 0)),
+                           ("dave_14_4_tiny/" + "d/" * 1200 + "tiny.ipynb",
+                            (2026, 11, 30, 12, 0, 0))):
+            zf.writestr(zipfile.ZipInfo(name, date_time=when), good)
+    assert course_cli.main(["grade", "tiny", "--class", str(klass), "--source", str(tiny),
+                            "--jobs", "2", "--cell-timeout", str(CELL_TIMEOUT)]) == 0
+    got = rows(klass / "tiny")
+    assert (got["alice"]["total"], got["alice"]["late_hours"]) == ("5", "")
+    assert got["bob"]["status"] == "ok" and got["bob"]["late_hours"] == "36.02"
+    assert got["bob"]["total"] == "4" and got["bob"]["penalty"] == "1"     # 2 days: -20 %
+    assert got["carol"]["total"] == "4.5" and got["carol"]["late_hours"] == "0"
+    assert got["dave"]["status"].startswith("zip member not extracted: nested")
+    assert got["absent"]["status"] == "no submission" and len(got) == 5
+    with open(klass / "tiny" / "canvas.csv", newline="") as f:
+        canvas = {r[0]: r for r in csv.reader(f)}
+    assert canvas["alice"][1] == "11"
+    assert (klass / "gradebook.sqlite").is_file()
+    capsys.readouterr()
+    assert course_cli.main(["grade", "tiny", "--class", str(klass), "--source", str(tiny),
+                            "--jobs", "2", "--cell-timeout", str(CELL_TIMEOUT)]) == 0
+    assert "3 of 3 already graded" in capsys.readouterr().err
+    assert rows(klass / "tiny") == got
