@@ -6,9 +6,11 @@ runs under nbval in its own scratch folder (:mod:`rotlib.course.execute`: what r
 containment); the kernel only prints the student's values, and every point is decided in the
 grader's process by the part's checker (:mod:`rotlib.course.grade.verdict`).
 
-Results are saved in ``OUTDIR/.grades/`` as each student finishes, keyed by the submission's
-content, the set's source and the options: an interrupted run, rerun, grades only what is
-missing (``--regrade ID ...`` or ``--force`` grade again). A failure of the grader or the
+Results are stored in the gradebook (``OUTDIR/gradebook.sqlite``, or the class folder's with
+``--class CLASSDIR``, whose ``class.toml`` gives the roster, secret, deadline and late policy:
+:mod:`.classdir`) as each student finishes, keyed by the submission's content, the set's
+source and the options: an interrupted run, rerun, grades only what is missing (``--regrade
+ID ...`` or ``--force`` grade again). A failure of the grader or the
 machine is not a grade: its row says ``grader error: ...``, it is not saved, and the command
 exits 3. ``--gradescope`` grades one submission the way Gradescope's ``run_autograder`` does
 and writes its ``results.json``.
