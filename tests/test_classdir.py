@@ -308,3 +308,18 @@ def test_gradescope_results_say_which_points_wait_for_manual_grading():
     hand = next(t for t in data["tests"] if t["name"].startswith("why_lock"))
     assert hand["max_score"] == 0 and "2 points pending manual grading" in hand["output"]
     assert "Pending manual grading: why_lock (2 pt)" in data["output"]
+
+
+def test_a_class_of_several_sets_has_a_gradebook_view(tmp_path):
+    klass = tmp_path / "klass"
+    assert course_cli.main(["init", str(klass)]) == 0
+    (klass / "class.toml").write_text("[class]\n")
+    book = Gradebook(klass / "gradebook.sqlite")
+    for set_name, total in (("zyz_euler", 2), ("rpy", 5)):
+        r = result("ann", total, 0)
+        r["set"] = set_name
+        book.save(set_name, "ann", "k", r)
+    assert course_cli.main(["report", "--class", str(klass)]) == 0
+    assert "| ann | 5 / 7 | 2 / 7 | 7 / 14 |" in (klass / "gradebook.md").read_text()
+    assert "Gradebook (every set)" in (klass / "zyz_euler" / "report.md").read_text()
+    assert "<h2>Gradebook" in (klass / "rpy" / "report.html").read_text()

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 
 from ..report import write_class_outputs
 from ..report.feedback import feedback_text
+from ..report.gradebook_view import gradebook_table
 from ..report.lms import FORMATS, write_excel_copy, write_lms_files
 from .adjust import apply_adjustments, check_adjustments, read_adjustments
 from .late import apply_lateness, parse_deadline
@@ -127,6 +128,7 @@ def finish(outdir, set_name, book, outputs=None, unsaved=None):
     work and overrides are applied here, to copies (the stored results stay as graded).
     """
     outputs = outputs or OutputOptions()
+    outdir.mkdir(parents=True, exist_ok=True)
     if outputs.roster:
         book.set_roster(outputs.roster)
     roster = book.roster()
@@ -174,7 +176,12 @@ def finish(outdir, set_name, book, outputs=None, unsaved=None):
     part_ids += [pid for pid in _written_ids(results) if pid not in part_ids]
     late = outputs.deadline is not None or bool(outputs.extensions) or any(
         r.get("late_hours") is not None for r in final.values())
-    summary = write_class_outputs(outdir, set_name, part_ids, final.values(), late)
+    grades = book.grades()
+    for name in book.set_names():   # a set not written yet: its points as graded
+        grades.setdefault(name, {s: (r.get("total"), r.get("max"), r.get("status"))
+                                 for s, r in book.results(name).items()})
+    across = gradebook_table(grades, roster) if len(grades) > 1 else ()
+    summary = write_class_outputs(outdir, set_name, part_ids, final.values(), late, across)
     write_lms_files(outdir, list(final.values()), outputs.formats,
                     outputs.assignment or set_name, roster)
     if outputs.excel:

@@ -14,9 +14,11 @@ NAMES_SHOWN = 12
 """Students named per mistake before "and N more"."""
 
 
-def write_report(outdir, set_name, part_ids, results):
-    """Write ``report.md`` and ``report.html`` in `outdir`; return the summary."""
+def write_report(outdir, set_name, part_ids, results, gradebook=()):
+    """Write ``report.md`` and ``report.html`` in `outdir`; return the summary. `gradebook`
+    is the table across the class's sets (:func:`.gradebook_view.gradebook_table`), if any."""
     summary = summarize(set_name, part_ids, results)
+    summary.gradebook = gradebook
     for name, text in (("report.md", markdown(summary)), ("report.html", page(summary))):
         tmp = outdir / f".{name}.tmp"
         tmp.write_text(text, encoding="utf-8")
@@ -103,6 +105,12 @@ def markdown(summary):
     if s.late:
         out += ["", f"## Late submissions ({len(s.late)})", ""]
         out += [f"- {_md(st)}: {h:.1f} h after the deadline" for st, h in s.late]
+    if s.gradebook:
+        sets, rows = s.gradebook
+        out += ["", "## Gradebook (every set)", "",
+                "| student | " + " | ".join(_md(n) for n in sets) + " | all sets |",
+                "|" + "---|" * (len(sets) + 2)]
+        out += ["| " + " | ".join(_md(c) for c in row) + " |" for row in rows]
     if s.slowest:
         out += ["", "## Slowest submissions", ""]
         out += [f"- {_md(st)}: {t:.1f} s ({_md(status)})" for st, t, status in s.slowest]
@@ -194,6 +202,13 @@ def page(summary):
         body.append("<h2>Slowest submissions</h2><table>" + "".join(
             f"<tr><td>{_h(st)}</td><td class='n'>{t:.1f} s</td><td class='who'>{_h(status)}"
             "</td></tr>" for st, t, status in s.slowest) + "</table>")
+    if s.gradebook:
+        sets, rows = s.gradebook
+        head = "".join(f"<th>{_h(h)}</th>" for h in ["student", *sets, "all sets"])
+        body.append("<h2>Gradebook <span class='who'>(every set)</span></h2><table "
+                    f"class='wide'><tr>{head}</tr>" + "".join(
+                        "<tr>" + "".join(f"<td>{_h(c)}</td>" for c in row) + "</tr>"
+                        for row in rows) + "</table>")
     return ("<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'>"
             f"<title>Class report: {_h(s.set_name)}</title><style>{_CSS}</style></head>"
             "<body>\n" + "\n".join(body) + "\n</body></html>\n")

@@ -96,6 +96,7 @@ class ClassSummary:
     submitted: int = 0            # rows with a submission (not "no submission")
     written: list = field(default_factory=list)      # [WrittenSummary]
     adjustments: list = field(default_factory=list)  # [(student, part, from, to, reason)]
+    gradebook: tuple = ()         # (sets, rows) across the class's sets, if several
 
     @property
     def mean_total(self):
