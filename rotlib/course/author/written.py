@@ -8,9 +8,10 @@ cell as an HTML comment (invisible once rendered) or in a code cell as a comment
 
 The student writes below that line. A model answer for the teacher (shown by ``mark``, never
 released) goes between ``### BEGIN SOLUTION`` and ``### END SOLUTION`` lines in that cell.
-``grade`` collects each student's text in the gradebook and ``OUTDIR/written.csv`` (``student, part, answer, points, comment``) for the teacher to fill in,
-and ``grade ... --manual written.csv`` (or ``merge ... --manual``) puts those points and
-comments into the grades, the feedback and the report.
+``grade`` collects each student's text in the gradebook and ``OUTDIR/written.csv``
+(``student, part, answer, points, comment``); the teacher marks them in the browser
+(``mark``) or fills in the file, and ``grade ... --manual written.csv`` (or ``merge ...
+--manual``) puts those points and comments into the grades, the feedback and the report.
 """
 import re
 from dataclasses import dataclass

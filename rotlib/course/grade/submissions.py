@@ -8,7 +8,8 @@ Discovery rules (README, "For teachers: grading a class"):
   the largest); the feedback says which one was graded;
 - LMS bulk downloads, in a folder or as the ``.zip`` itself: Canvas names a file
   ``<sortable name>[_LATE]_<user id>_<file id>_<original name>`` (the id is the sortable name,
-  ``smithjohn``; the user id is kept for ``canvas.csv``, and ``LATE`` counts as late); Moodle (``mod/assign``'s "Download all submissions") names a folder or file
+  ``smithjohn``; the user id is kept for ``canvas.csv``, and ``LATE`` counts as late);
+  Moodle (``mod/assign``'s "Download all submissions") names a folder or file
   ``<Full Name>_<participant id>_assignsubmission_file_[<original name>]`` (the id is the full
   name in lower case, letters and digits only, ``johnsmith``). Two submissions whose names
   give the same id are refused for that id (its row says so): which one is the roster's

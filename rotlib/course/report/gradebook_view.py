@@ -34,7 +34,7 @@ def write_gradebook_view(folder, book):
     head = ["student", *sets, "all sets"]
     md = ["# Gradebook", "", "| " + " | ".join(escape(h) for h in head) + " |",
           "|" + "---|" * len(head)]
-    md += ["| " + " | ".join(escape(c) for c in r) + " |" for r in rows]
+    md += ["| " + " | ".join([escape(r[0]), *r[1:]]) + " |" for r in rows]   # numbers as they are
     cells = "".join(f"<th>{html.escape(h)}</th>" for h in head)
     body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>"
                    for r in rows)

@@ -1,9 +1,9 @@
 """``grades.csv``: the grade table.
 
 The contract's columns come first (``student``, one per part, ``total``, ``max``,
-``status``); in a run with a deadline, then the late work's own columns, to sort by: ``submitted`` (the upload time),
-``late_hours``, ``penalty`` (points deducted for lateness) and ``final`` (the points that
-count, equal to ``total``).
+``status``); in a run with a deadline, then the late work's own columns, to sort by:
+``submitted`` (the upload time), ``late_hours``, ``penalty`` (points deducted for lateness)
+and ``final`` (the points that count, equal to ``total``).
 """
 import csv
 import os
