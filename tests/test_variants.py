@@ -211,3 +211,32 @@ def test_the_validation_cache_ignores_planted_and_edited_entries(tmp_path, monke
     assert trust._load("k2") is None
     os.chmod(trust.cache_folder(), 0o777)     # others may write there: not used at all
     assert trust.cache_folder() is None and trust._load("k1") is None
+
+
+def test_a_merge_finds_copies_across_shards(course, tmp_path):
+    """alice (shard 1) and carol (shard 2, alice's numbers typed in) were graded on two
+    machines: each shard alone cannot see the copy; the merge, with the recorded source and
+    secret, notes it, as one run does."""
+    folder, subs = course["root"] / "release" / "tiny", tmp_path / "subs"
+    subs.mkdir()
+    formula = "R_a = rl.rotz(alpha) @ {'x': rl.rotx, 'y': rl.roty}[axis](0.4)"
+    nbformat.write(_solve(nbformat.read(folder / "alice.ipynb", as_version=4), formula),
+                   subs / "alice.ipynb")
+    alpha, axis = _numbers(nbformat.read(folder / "alice.ipynb", as_version=4))
+    alices = rl.rotz(alpha) @ {"x": rl.rotx, "y": rl.roty}[axis](0.4)
+    nbformat.write(_solve(nbformat.read(folder / "carol.ipynb", as_version=4),
+                          f"R_a = np.array({alices.tolist()!r})"), subs / "carol.ipynb")
+    common = ["--source", str(course["root"] / "source" / "tiny.ipynb"), "--secret",
+              str(course["secret"]), "--roster", str(course["roster"])]
+    for k in (1, 2):
+        assert course_cli.main(["grade", "tiny", str(subs), "--out", str(tmp_path / f"m{k}"),
+                                "--shard", f"{k}/2", *common]) == 0
+    assert "right for alice's numbers" not in (tmp_path / "m2" / "report.md").read_text()
+    assert course_cli.main(["merge", str(tmp_path / "m1"), str(tmp_path / "m2"),
+                            "--out", str(tmp_path / "all")]) == 0
+    report = (tmp_path / "all" / "report.md").read_text()
+    assert "carol: fixed: the answer is right for alice's numbers" in report
+    with open(tmp_path / "all" / "grades.csv", newline="") as f:
+        rows = {r["student"]: r for r in csv.DictReader(f)}
+    assert len(rows) == len(ROSTER) and rows["bob"]["status"] == "no submission"
+    assert (rows["alice"]["fixed"], rows["carol"]["fixed"]) == ("2", "0")
