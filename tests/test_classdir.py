@@ -104,7 +104,8 @@ def test_merge_of_shards_equals_one_run(tmp_path):
     adjust.write_text("student,part,points,reason\ns1,compose_fixed,1,sign slip\n")
     settings = {"grader": "1", "set_digest": "x", "options": "o",
                 "deadline": "2027-03-02T00:00:00+00:00", "late_penalty": 0.1,
-                "grace_hours": 0.0, "late_cap": 1.0, "extensions": {}}
+                "grace_hours": 0.0, "late_cap": 1.0, "extensions": {},
+                "outputs": {"formats": ["canvas"], "assignment": "HW 1", "excel": False}}
     single, a, b = tmp_path / "single", tmp_path / "a", tmp_path / "b"
     for folder, part in ((single, klass), (a, klass[:3]), (b, klass[3:])):
         book = shard(folder, part, settings)
@@ -124,6 +125,7 @@ def test_merge_of_shards_equals_one_run(tmp_path):
     assert merged["writer"]["why"] == "2" and merged["s1"]["compose_fixed"] == "1"
     assert "right for s2's numbers" in (tmp_path / "m" / "report.md").read_text()
     assert "Say why." in (tmp_path / "m" / "feedback" / "writer.md").read_text()
+    assert "HW 1" in (tmp_path / "m" / "canvas.csv").read_text()    # as the shards were told
 
 
 def test_merge_refuses_shards_graded_differently(tmp_path, capsys):

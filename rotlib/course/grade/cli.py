@@ -138,7 +138,7 @@ def run_settings(exercise, options, outputs, source=None, secret=None):
     compares them; the paths say where to find the set and the secret again)."""
     from ..author.format import source_path
     return {"grader": GRADER_VERSION, "set_digest": exercise.digest, "options": options.key(),
-            **outputs.late_settings(),
+            **outputs.late_settings(), "outputs": outputs.output_settings(),
             "source_path": str(source_path(exercise.name, source).resolve()),
             "secret_path": str(Path(secret).expanduser().resolve()) if secret else None}
 

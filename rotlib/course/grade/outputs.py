@@ -42,6 +42,7 @@ def add_output_arguments(parser):
 
 LATE_SETTINGS = ("deadline", "late_penalty", "grace_hours", "late_cap", "extensions")
 """The recorded settings that decide late work (a merge applies them as graded)."""
+OUTPUT_SETTINGS = ("formats", "assignment", "excel")
 
 
 @dataclass
@@ -93,6 +94,9 @@ class OutputOptions:
             formats = [klass.lms]
         if late is not None:
             given |= {"grace_hours", "late_cap", "extensions"}
+        given |= {name for name, given_here in (
+            ("formats", bool(formats)), ("assignment", bool(getattr(args, "assignment", None))),
+            ("excel", bool(getattr(args, "excel", False)))) if given_here}
         return cls(rows, manual, tuple(dict.fromkeys(formats)),
                    getattr(args, "assignment", None), bool(getattr(args, "excel", False)),
                    roster, deadline or None, penalty,
@@ -107,9 +111,18 @@ class OutputOptions:
                 "late_penalty": self.late_penalty, "grace_hours": self.grace_hours,
                 "late_cap": self.late_cap, "extensions": dict(sorted(self.extensions.items()))}
 
+    def output_settings(self):
+        """What is written beside the table (recorded, so a merge writes it too)."""
+        return {"formats": list(self.formats), "assignment": self.assignment,
+                "excel": self.excel}
+
     def with_recorded(self, recorded):
-        """These options with the recorded late settings for what this run was not told."""
+        """These options with the recorded settings (late policy, the files written beside
+        the table) for what this run was not told."""
         out = copy.copy(self)
+        for name, value in ((recorded or {}).get("outputs") or {}).items():
+            if name not in self.given and name in OUTPUT_SETTINGS:
+                setattr(out, name, tuple(value) if name == "formats" else value)
         for name in LATE_SETTINGS:
             if name in self.given or name not in (recorded or {}):
                 continue
