@@ -22,7 +22,8 @@ from rotlib.course.grade import submissions, verdict
 from rotlib.course.execute import worker as worker_module
 from rotlib.course.release.write import ROOT
 from rotlib.course.report.escape import escape
-from test_grade import CELL_TIMEOUT, insert, release_notebook, solved, source_notebook
+from test_grade import CELL_TIMEOUT, _graded_at, insert, release_notebook, solved, \
+    source_notebook
 
 
 @pytest.fixture(scope="module")
@@ -134,12 +135,12 @@ def test_regrade_and_force(tiny, tmp_path, capsys):
     for name in ("alice", "bob"):
         write(subs, f"{name}.ipynb", solved())
     assert grade(tiny, subs, out) == 0
-    saved = {p.stem: p.stat().st_mtime_ns for p in (out / ".grades").glob("*.json")}
+    saved = _graded_at(out)
     capsys.readouterr()
     assert grade(tiny, subs, out, "--regrade", "alice") == 0
     err = capsys.readouterr().err
     assert "1 of 2 already graded" in err and re.search(r"^\[2/2\] alice ok", err, re.M)
-    now = {p.stem: p.stat().st_mtime_ns for p in (out / ".grades").glob("*.json")}
+    now = _graded_at(out)
     assert now["bob"] == saved["bob"] and now["alice"] != saved["alice"]
     assert grade(tiny, subs, out, "--force") == 0
     err = capsys.readouterr().err

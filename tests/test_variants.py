@@ -176,10 +176,13 @@ def test_a_copy_is_graded_on_the_numbers_it_was_released_for(course, tmp_path, m
     """Alice hands in under another name (a renamed LMS account): graded on her copy's
     numbers, the mismatch named; and `grade --secret` works with a fresh temporary folder
     (the source is validated on its own numbers, the cache keyed by the secret)."""
+    import os
     import tempfile
-    fresh = tmp_path / "fresh-tmp"
-    fresh.mkdir()
+    # a fresh /tmp: open to every user (the kernels run as their own), outside pytest's own
+    fresh = Path(tempfile.mkdtemp(prefix="rotlib-fresh-tmp-", dir="/tmp"))
+    os.chmod(fresh, 0o1777)
     monkeypatch.setattr(tempfile, "tempdir", str(fresh))
+    request_cleanup = lambda: shutil.rmtree(fresh, ignore_errors=True)  # noqa: E731
     folder, subs = course["root"] / "release" / "tiny", tmp_path / "subs"
     subs.mkdir()
     formula = "R_a = rl.rotz(alpha) @ {'x': rl.rotx, 'y': rl.roty}[axis](0.4)"
@@ -194,6 +197,7 @@ def test_a_copy_is_graded_on_the_numbers_it_was_released_for(course, tmp_path, m
     assert rows["alicedoe"]["fixed"] == "2"
     assert "the copy was released for 'alice', not 'alicedoe'" in (out / "report.md").read_text()
     assert any(fresh.iterdir())     # the source's marks were cached there
+    request_cleanup()
 
 
 def test_the_validation_cache_ignores_planted_and_edited_entries(tmp_path, monkeypatch):

@@ -112,7 +112,7 @@ def submissions_in(folder, set_name="", id_pattern=None, failed=None, times=None
                 found.uploads[best.id] = {"time": times[rel], "origin": "zip entry"}
         if best.late:
             found.uploads.setdefault(best.id, {"origin": "LMS name"})["late_marker"] = True
-        if best.number:
+        if best.number and _is_canvas(best.path.stem):   # Canvas's user id, for canvas.csv
             found.lms_ids[best.id] = best.number
         if best.note:
             found.notes[best.id] = [best.note]
@@ -155,6 +155,10 @@ def _candidate(entry, set_name, pattern, skipped):
     path, note, status = pick_in_folder(entry, set_name, skipped)
     return _Candidate(student, number, path.stem if path else name, path or entry, status, note,
                       late)
+
+
+def _is_canvas(stem):
+    return bool(CANVAS.match(stem)) and not MOODLE.match(stem)
 
 
 def _identify(stem, pattern):
