@@ -14,7 +14,6 @@ each CHECK cell's printed line read; the same notebooks are graded by the real g
 mistake code on both paths (the self-check's code read back from its sentence).
 """
 import concurrent.futures
-import json
 import re
 import subprocess
 import sys
@@ -27,6 +26,7 @@ from nbclient import NotebookClient
 
 from rotlib.course.author.format import cell_role, load_source
 from rotlib.course.checks import MISTAKES, plan_check
+from rotlib.course.grade.gradebook import Gradebook
 
 from test_mistakes import MISTAKES as CLASSIC
 
@@ -155,8 +155,7 @@ def graded(tmp_path_factory):
         for name, (exercise, subs, folder) in out.items():
             proc = grades[name].result()
             assert proc.returncode == 0, proc.stderr
-            graded_parts = {p.stem: json.loads(p.read_text())["result"]
-                            for p in (folder.parent / "out" / ".grades").glob("*.json")}
+            graded_parts = Gradebook(folder.parent / "out" / "gradebook.sqlite").results(name)
             lines = {s: checks[(name, s)].result() for s in subs}
             results[name] = (exercise, lines, graded_parts, subs)
     return results
