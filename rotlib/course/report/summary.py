@@ -1,7 +1,7 @@
 """What a class's results say, part by part: the numbers behind ``report.md`` and ``report.html``.
 
-:func:`summarize` takes the per-student results the grader saves (``OUTDIR/gradebook.sqlite``) and
-returns plain data; the renderers (:mod:`.classreport`) only format it. A row whose status
+:func:`summarize` takes the per-student results the grader stores (the gradebook) and returns
+plain data; the renderers (:mod:`.classreport`) only format it. A row whose status
 starts with ``grader error`` is not a grade: it is listed, never averaged.
 """
 from collections import Counter, defaultdict
