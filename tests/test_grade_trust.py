@@ -22,7 +22,8 @@ from rotlib.course.grade import submissions, verdict
 from rotlib.course.execute import worker as worker_module
 from rotlib.course.release.write import ROOT
 from rotlib.course.report.escape import escape
-from test_grade import CELL_TIMEOUT, insert, release_notebook, solved, source_notebook
+from test_grade import CELL_TIMEOUT, _graded_at, insert, release_notebook, solved, \
+    source_notebook
 
 
 @pytest.fixture(scope="module")
@@ -134,12 +135,12 @@ def test_regrade_and_force(tiny, tmp_path, capsys):
     for name in ("alice", "bob"):
         write(subs, f"{name}.ipynb", solved())
     assert grade(tiny, subs, out) == 0
-    saved = {p.stem: p.stat().st_mtime_ns for p in (out / ".grades").glob("*.json")}
+    saved = _graded_at(out)
     capsys.readouterr()
     assert grade(tiny, subs, out, "--regrade", "alice") == 0
     err = capsys.readouterr().err
     assert "1 of 2 already graded" in err and re.search(r"^\[2/2\] alice ok", err, re.M)
-    now = {p.stem: p.stat().st_mtime_ns for p in (out / ".grades").glob("*.json")}
+    now = _graded_at(out)
     assert now["bob"] == saved["bob"] and now["alice"] != saved["alice"]
     assert grade(tiny, subs, out, "--force") == 0
     err = capsys.readouterr().err
@@ -259,11 +260,14 @@ def test_an_lms_zip_is_extracted_safely(tiny, tmp_path, capsys):
     assert not (tmp_path / "escape.ipynb").exists() and not Path("/abs/evil.ipynb").exists()
 
 
-def test_namesakes_are_told_apart(tmp_path):
+def test_namesakes_are_refused_not_guessed(tmp_path):
+    """Two LMS users whose names give one id: which one the roster means is not guessed (no
+    made-up ``smithjohn_1``): the id's row says so, and names both files."""
     write(tmp_path, "smithjohn_1_10_tiny.ipynb", b"{}")
     write(tmp_path, "smithjohn_2_20_tiny.ipynb", b"{}")
     found = submissions.submissions_in(tmp_path, "tiny")
-    assert set(found.files) == {"smithjohn_1", "smithjohn_2"}
+    assert not found.files and set(found.refused) == {"smithjohn"}
+    assert "smithjohn_1_10_tiny.ipynb, smithjohn_2_20_tiny.ipynb" in found.refused["smithjohn"]
 
 
 def test_gradescope_refuses_a_symlink(tiny, tmp_path):
@@ -358,3 +362,41 @@ def test_no_worker_can_start(tiny, tmp_path, monkeypatch):
     assert grade(tiny, subs, out) == 3
     assert rows(out)["alice"]["status"] == \
         "grader error: grading worker failed to start (OSError)"
+
+
+def test_a_class_graded_from_its_folder(tiny, tmp_path, capsys):
+    """`grade --class`: roster, deadline, late policy and LMS from class.toml; lateness from
+    the zip's entry times and Canvas's LATE, never from extraction; an unreadable member is
+    its student's row; Canvas's user id in canvas.csv; the gradebook holds it all."""
+    klass = tmp_path / "klass"
+    assert course_cli.main(["init", str(klass), "--set", "tiny"]) == 0
+    (klass / "roster.csv").write_text("student\nalice\nbob\ncarol\ndave\nabsent\n")
+    (klass / "class.toml").write_text(
+        '[class]\nroster = "roster.csv"\nlms = "canvas"\n[late]\npenalty_per_day = 0.1\n'
+        '[sets.tiny]\ndeadline = "2026-12-01T23:59+00:00"\nsubmissions = "tiny.zip"\n')
+    good = nbformat.writes(solved())
+    with zipfile.ZipFile(klass / "tiny.zip", "w") as zf:
+        for name, when in (("alice_11_1_tiny.ipynb", (2026, 11, 30, 12, 0, 0)),
+                           ("bob_12_2_tiny.ipynb", (2026, 12, 3, 12, 0, 0)),
+                           ("carol_LATE_13_3_tiny.ipynb", (2026, 11, 30, 12, 0, 0)),
+                           ("dave_14_4_tiny/" + "d/" * 1200 + "tiny.ipynb",
+                            (2026, 11, 30, 12, 0, 0))):
+            zf.writestr(zipfile.ZipInfo(name, date_time=when), good)
+    assert course_cli.main(["grade", "tiny", "--class", str(klass), "--source", str(tiny),
+                            "--jobs", "2", "--cell-timeout", str(CELL_TIMEOUT)]) == 0
+    got = rows(klass / "tiny")
+    assert (got["alice"]["total"], got["alice"]["late_hours"]) == ("5", "")
+    assert got["bob"]["status"] == "ok" and got["bob"]["late_hours"] == "36.02"
+    assert got["bob"]["total"] == "4" and got["bob"]["penalty"] == "1"     # 2 days: -20 %
+    assert got["carol"]["total"] == "4.5" and got["carol"]["late_hours"] == "0"
+    assert got["dave"]["status"].startswith("zip member not extracted: nested")
+    assert got["absent"]["status"] == "no submission" and len(got) == 5
+    with open(klass / "tiny" / "canvas.csv", newline="") as f:
+        canvas = {r[0]: r for r in csv.reader(f)}
+    assert canvas["alice"][1] == "11"
+    assert (klass / "gradebook.sqlite").is_file()
+    capsys.readouterr()
+    assert course_cli.main(["grade", "tiny", "--class", str(klass), "--source", str(tiny),
+                            "--jobs", "2", "--cell-timeout", str(CELL_TIMEOUT)]) == 0
+    assert "3 of 3 already graded" in capsys.readouterr().err
+    assert rows(klass / "tiny") == got
