@@ -31,6 +31,9 @@ from .rpy import rpy_to_matrix, matrix_to_rpy
 from .axis_angle import axis_angle_to_matrix, matrix_to_axis_angle
 from .quaternion import (matrix_to_quaternion, matrix_to_rotvec, quaternion_multiply,
                          quaternion_to_matrix, rotvec_to_matrix, skew, slerp)
+from .rigid import (NotAHomogeneousTransformError, compose_homogeneous, homogeneous,
+                    homogeneous_parts, homogeneous_rotation, homogeneous_translation,
+                    inverse_homogeneous, is_homogeneous, transform_points, transform_vectors)
 from .singularity import (SINGULAR_TOL, near_gimbal_lock, rpy_singular_margin,
                           singular_margin, zyz_singular_margin)
 
@@ -45,4 +48,7 @@ __all__ = [
     "matrix_to_rotvec", "rotvec_to_matrix", "skew", "slerp",
     "SINGULAR_TOL", "near_gimbal_lock", "singular_margin",
     "zyz_singular_margin", "rpy_singular_margin",
+    "homogeneous", "homogeneous_parts", "is_homogeneous", "NotAHomogeneousTransformError",
+    "inverse_homogeneous", "transform_points", "transform_vectors",
+    "homogeneous_rotation", "homogeneous_translation", "compose_homogeneous",
 ]

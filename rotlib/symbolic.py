@@ -20,6 +20,7 @@ R_{x,δ} R_{z,α} R_{x,θ} R_{z,φ} R_{y,β}
 import sympy as sp
 
 from .composition import product_order
+from .rigid import homogeneous_order
 
 
 def _sym(value):
@@ -214,3 +215,83 @@ class ProductFormula:
 def product_formula(steps, degrees=False):
     """The product formula of a step sequence: see :class:`ProductFormula`."""
     return ProductFormula(steps, degrees)
+
+
+# ---- rigid motions: the text's H = [[R, d], [0, 1]], Rot_{x,a} and Trans_{x,a} ----
+
+
+def homogeneous(R, d):
+    """H = [[R, d], [0, 1]] as a 4x4 sympy Matrix (R 3x3, d three entries).
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from rotlib import symbolic as rs
+    >>> rs.homogeneous(rs.rotz("theta"), ["a", 0, 0])[:, 3].T
+    Matrix([[a, 0, 0, 1]])
+    """
+    R = sp.Matrix(R)
+    if R.shape != (3, 3):
+        raise ValueError(f"R must be 3x3, got {R.shape[0]}x{R.shape[1]}")
+    d = _vector(d, 3, "translation d")
+    return sp.Matrix.vstack(sp.Matrix.hstack(R, d), sp.Matrix([[0, 0, 0, 1]]))
+
+
+def homogeneous_parts(H):
+    """(R, d) of H = [[R, d], [0, 1]]: the upper-left 3x3 block and the last column's top."""
+    H = sp.Matrix(H)
+    if H.shape != (4, 4):
+        raise ValueError(f"H must be 4x4, got {H.shape[0]}x{H.shape[1]}")
+    return H[:3, :3], H[:3, 3]
+
+
+def inverse_homogeneous(H):
+    """[[R^T, -R^T d], [0, 1]], the inverse of H = [[R, d], [0, 1]] (no general inverse).
+
+    Examples
+    --------
+    >>> from rotlib import symbolic as rs
+    >>> H = rs.homogeneous(rs.rotx("alpha"), ["a", "b", "c"])
+    >>> (rs.inverse_homogeneous(H) * H).applyfunc(lambda e: e.trigsimp()) == rs.sp.eye(4)
+    True
+    """
+    R, d = homogeneous_parts(H)
+    return homogeneous(R.T, -R.T * d)
+
+
+def homogeneous_rotation(axis, theta, degrees=False):
+    """The text's Rot_{axis,θ}: R_{axis,θ} and no translation."""
+    if axis not in BASIC:
+        raise ValueError(f"axis must be one of 'x', 'y', 'z', got {axis!r}")
+    return homogeneous(BASIC[axis](theta, degrees), [0, 0, 0])
+
+
+def homogeneous_translation(axis, distance):
+    """The text's Trans_{axis,a}: a translation by ``distance`` along ``axis``."""
+    if axis not in BASIC:
+        raise ValueError(f"axis must be one of 'x', 'y', 'z', got {axis!r}")
+    d = [0, 0, 0]
+    d["xyz".index(axis)] = _sym(distance)
+    return homogeneous(sp.eye(3), d)
+
+
+def compose_homogeneous(steps, degrees=False):
+    """Symbolic :func:`rotlib.compose_homogeneous`: steps (kind, axis, value, frame), a
+    current-frame step post-multiplies, a fixed-frame step pre-multiplies."""
+    H = sp.eye(4)
+    for kind, axis, value in homogeneous_order(steps):
+        H = H * (homogeneous_rotation(axis, value, degrees) if kind == "rot"
+                 else homogeneous_translation(axis, value))
+    return H
+
+
+def transform_points(H, p):
+    """R p + d, the point p (three entries) moved by H, as a 3-entry sympy Matrix."""
+    R, d = homogeneous_parts(H)
+    return R * _vector(p, 3, "point p") + d
+
+
+def transform_vectors(H, v):
+    """R v, the free vector v (three entries) under H: the translation does not act."""
+    R, _ = homogeneous_parts(H)
+    return R * _vector(v, 3, "vector v")
