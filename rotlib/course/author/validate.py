@@ -137,11 +137,14 @@ def hidden_errors(checker, hidden_source, public):
 
 
 def _input_kind(public):
-    """"rotation", "matrix" or "steps": what all of a checker's public inputs are."""
+    """"rotation", "matrix", "transform" or "steps": what all of a checker's public inputs
+    are."""
     if all(_defect("rotation", x) is None for x in public):
         return "rotation"
     if all(_defect("matrix", x) is None for x in public):
         return "matrix"
+    if all(_defect("transform", x) is None for x in public):
+        return "transform"
     return "steps"
 
 
@@ -149,6 +152,9 @@ def _defect(kind, x):
     """Why input `x` is not of `kind`, or None."""
     from ..checks._core import rotation_defect
     import rotlib as rl
+    if kind == "transform":
+        return None if rl.is_homogeneous(x) is True else \
+            "is not a homogeneous transformation (a 4x4 [[R, d], [0, 1]], R a rotation)"
     if kind == "steps":
         try:
             rl.compose(x)

@@ -47,6 +47,8 @@ from .plan import CheckPlan, plan_check
 from .quaternions import (diagnose_quaternion as check_quaternion,
                           diagnose_quaternion_function as check_quaternion_function,
                           diagnose_slerp as check_slerp)
+from .transforms import (diagnose_inverse_homogeneous_function as check_inverse_homogeneous_function,
+                         diagnose_point as check_point, diagnose_transform as check_transform)
 from . import hints
 
 hints.install()   # in a notebook: a hint under a NameError (cells run out of order)
@@ -55,5 +57,6 @@ __all__ = ["check_angles", "check_axis_angle", "check_compose_function", "check_
            "check_inverse_function", "check_is_rotation_function", "check_matrix",
            "check_nearest_rotation", "check_quaternion", "check_quaternion_function",
            "check_rotation_angle", "check_slerp", "plan_check", "CheckPlan",
+           "check_point", "check_transform", "check_inverse_homogeneous_function",
            "Verdict", "forbidden_uses", "CHECKERS", "MISTAKES", "MATRIX_TOL"]
 
