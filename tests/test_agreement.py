@@ -37,10 +37,11 @@ ALLOWED = ("print(rl.matrix_to_zyz(rl.rotx(0.2)), rl.matrix_to_rpy(rl.rotx(0.2))
            "      rl.nearest_rotation(np.eye(3)), rl.compose([('x', 0.1, 'fixed')]))")
 ROUNDED = {"zyz_euler": "forward", "rpy": "forward", "axis_angle": "forward",
            "composition": "compose_fixed", "capstone": "nearest",
-           "quaternions": "from_axis_angle"}
+           "quaternions": "from_axis_angle", "transforms": "to_base"}
 LIBRARY = {"zyz_euler": "matrix_to_zyz", "rpy": "matrix_to_rpy",
            "axis_angle": "matrix_to_axis_angle", "composition": "compose",
-           "capstone": "is_rotation", "quaternions": "matrix_to_quaternion"}
+           "capstone": "is_rotation", "quaternions": "matrix_to_quaternion",
+           "transforms": "inverse_homogeneous"}
 
 
 def _answers(exercise):

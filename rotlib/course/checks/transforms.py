@@ -54,9 +54,9 @@ def _minus_d(H):
 
 def _flipped_sentence(steps, subset):
     """What multiplying the steps at ``subset`` on the wrong side means, as a sentence."""
+    numbers = " and ".join(str(i + 1) for i in subset)
     which = ("every step" if len(subset) == len(steps) - 1 else
-             "the step" + ("s " if len(subset) > 1 else " ") + " and ".join(str(i + 1)
-                                                                         for i in subset))
+             f"steps {numbers}" if len(subset) > 1 else f"step {numbers}")
     frames = {steps[i][3] for i in subset}
     if frames == {"fixed"}:
         return f"post-multiplied {which} about or along a fixed axis, which needs " \

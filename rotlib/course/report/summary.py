@@ -38,6 +38,11 @@ MISTAKE_LABELS = {
     "unverifiable": "code that hides what it calls",
     "checker_error": "the check could not be judged",
     "wrong": "wrong, no classic mistake recognised",
+    # rigid motions (the transforms set)
+    "minus_d": "inverse translation -d instead of -R^T d",
+    "translation_missing": "point rotated but not translated",
+    "translation_on_vector": "translation applied to a free vector",
+    "bottom_row": "bottom row of H not [0, 0, 0, 1]",
 }
 """Teacher-facing names of the mistake codes of :data:`rotlib.course.checks.MISTAKES`."""
 
