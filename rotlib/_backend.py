@@ -1,7 +1,7 @@
 """One formula, two evaluators: Python floats for a single rotation, numpy arrays for a batch.
 
 Each conversion in rotlib is written once, as a function of scalar-like entries and a namespace
-``m`` that supplies ``atan2, hypot, sqrt, cos, sin, where, abs``. For one rotation ``m`` is
+``m`` that supplies ``atan2, sqrt, cos, sin, where, abs, max``. For one rotation ``m`` is
 :data:`SCALAR` (the ``math`` module: about a microsecond per call, no array overhead); for a
 batch it is :data:`VECTOR` (numpy ufuncs over the whole batch at once, no Python loop).
 
@@ -9,19 +9,17 @@ Every number that enters rotlib (angles, axes, matrices) goes through :func:`rea
 the scalar fast paths beside it, so one set of rules decides what is a real number.
 """
 import math
-import sys
-import threading
 from types import SimpleNamespace
 
 import numpy as np
 
 # extent(x): (smallest, largest) value, for range checks without temporary arrays
 SCALAR = SimpleNamespace(
-    atan2=math.atan2, hypot=math.hypot, sqrt=math.sqrt, cos=math.cos, sin=math.sin,
+    atan2=math.atan2, sqrt=math.sqrt, cos=math.cos, sin=math.sin,
     abs=abs, max=max, extent=lambda x: (x, x), where=lambda cond, a, b: a if cond else b,
 )
 VECTOR = SimpleNamespace(
-    atan2=np.arctan2, hypot=np.hypot, sqrt=np.sqrt, cos=np.cos, sin=np.sin,
+    atan2=np.arctan2, sqrt=np.sqrt, cos=np.cos, sin=np.sin,
     abs=np.abs, max=lambda *a: np.maximum.reduce(a), where=np.where,
     extent=lambda x: (x.min(), x.max()) if x.size else (1.0, 1.0),
 )
@@ -194,44 +192,12 @@ def angles(*values, degrees=False):
 CHUNK = 8192
 #: ... and in at most this many chunks (fewer numpy calls for huge batches).
 MAX_CHUNKS = 32
-#: While a batch is computed beside other Python threads, the interpreter's switch interval
-#: is at most this (seconds; Python's default is 0.005). See :func:`chunks`.
-SWITCH_INTERVAL = 1e-5
-_switch = {"depth": 0, "saved": None}
-_switch_lock = threading.Lock()
 
 
 def chunks(n):
-    """Slices covering ``range(n)`` in chunks (at least one slice, maybe empty).
-
-    Each numpy call on more than 500 elements releases the GIL, and taking it back from a
-    busy Python thread (a widget callback, a progress bar, a watchdog) waits for that
-    thread's switch interval, 5 ms by default: a batch of a few dozen numpy calls per chunk
-    would then run up to 100x slower. So while the slices are iterated and other threads
-    exist, the switch interval is lowered to :data:`SWITCH_INTERVAL` (and restored when the
-    last such batch in the process ends), which bounds each hand-back to ~10 us.
-    """
+    """Slices covering ``range(n)`` in chunks (at least one slice, maybe empty)."""
     size = max(CHUNK, -(-n // MAX_CHUNKS))
-    parts = [slice(start, start + size) for start in range(0, max(n, 1), size)]
-    if n <= 500 or threading.active_count() == 1:
-        return parts
-    return _responsive(parts)
-
-
-def _responsive(parts):
-    with _switch_lock:
-        if _switch["depth"] == 0:
-            _switch["saved"] = sys.getswitchinterval()
-            sys.setswitchinterval(min(_switch["saved"], SWITCH_INTERVAL))
-        _switch["depth"] += 1
-    try:
-        yield from parts
-    finally:
-        with _switch_lock:
-            _switch["depth"] -= 1
-            # restored unless someone set another interval meanwhile (theirs stays)
-            if _switch["depth"] == 0 and sys.getswitchinterval() <= SWITCH_INTERVAL:
-                sys.setswitchinterval(_switch["saved"])
+    return [slice(start, start + size) for start in range(0, max(n, 1), size)]
 
 
 def matrix_from_angles(entries, *values, degrees=False, given=()):

@@ -13,6 +13,7 @@ if os.environ.get("ROTLIB_NO_C"):
 
 #: whether the compiled loops are in use
 COMPILED = _kernel is not None
-rotation_rows = getattr(_kernel, "rotation_rows", None)
 axis_angle_rows = getattr(_kernel, "axis_angle_rows", None)
+rotvec_rows = getattr(_kernel, "rotvec_rows", None)
+quaternion_rows = getattr(_kernel, "quaternion_rows", None)
 orthonormality = getattr(_kernel, "orthonormality", None)

@@ -1,28 +1,25 @@
-/* The compiled loop of rotlib: R = c I + a [k]x + b k k^T, row by row.
+/* The compiled loops of rotlib: the batch form of the formulas of rotlib._rodrigues.
  *
- * The same arithmetic, in the same order, as rotlib._rodrigues.rotation_rows_numpy (the
- * tests check that both give identical bits): 21 numpy passes over a chunk become one loop
- * that reads each input once and writes each matrix once, with the GIL released once per
- * call instead of 21 times. Optional: without a C compiler rotlib uses the numpy version.
+ * Each loop evaluates, sample by sample, exactly the arithmetic of the Python function named
+ * beside it, in the same order (and built with -ffp-contract=off, so no fused multiply-add):
+ * the single call (Python floats), the numpy batch and this loop give the same bits (the
+ * tests check it). Optional: without a C compiler rotlib uses the numpy evaluation.
  *
- *     rotation_rows(x, y, z, a, b, c, out)
- *     axis_angle_rows(x, y, z, t, out)       -> bool
- *     orthonormality(r, err, det)            (the check of every function taking a matrix)
+ *     axis_angle_rows(k, theta, out)  -> -1, or the index of the first zero axis
+ *     rotvec_rows(w, out)
+ *     quaternion_rows(q, out)         -> -1, or the index of the first zero quaternion
+ *     orthonormality(r, err, det)     (the check of every function taking a matrix)
  *
- * Inputs: contiguous float64 buffers of n values; out: a contiguous, writable float64
- * buffer of 9 n values (n row-major 3x3 matrices). axis_angle_rows also computes the
- * coefficients of Rodrigues' formula from t = tan(θ/2) and normalises the axis (a small
- * batch is then one numpy call and one loop instead of a dozen calls); it agrees with the
- * numpy route to rounding (the tests allow 1e-15), not bit for bit.
+ * Buffers are contiguous float64: k and w hold n 3-vectors, q n 4-vectors, theta n angles,
+ * out n row-major 3x3 matrices. The GIL is released once per call.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
-#include <float.h>
 #include <math.h>
 
-/* one matrix: r = c I + a [k]x + b k k^T, in the order of rotation_rows_numpy */
+/* rotation_entries: r = c I + a [k]x + b k k^T */
 static inline void
-one_rotation(double x, double y, double z, double a, double b, double c, double *r)
+rotation_entries(double x, double y, double z, double a, double b, double c, double *r)
 {
     double bx = b * x, by = b * y, bz = b * z;
     double xy = bx * y, xz = bx * z, yz = by * z;
@@ -32,28 +29,79 @@ one_rotation(double x, double y, double z, double a, double b, double c, double 
     r[6] = xz - ay;  r[7] = yz + ax;  r[8] = bz * z + c;
 }
 
-/* n inputs of n doubles and an output of 9 n doubles, or an error set */
-static int
-get_buffers(PyObject *args, const char *format, int n_in, Py_buffer *in, Py_buffer *out)
+/* largest |v_i| (max_abs) */
+static inline double
+max_abs(const double *v, int m)
 {
-    int ok;
-    if (n_in == 6)
-        ok = PyArg_ParseTuple(args, format, &in[0], &in[1], &in[2], &in[3], &in[4], &in[5], out);
-    else
-        ok = PyArg_ParseTuple(args, format, &in[0], &in[1], &in[2], &in[3], out);
-    if (!ok)
+    double s = fabs(v[0]);
+    for (int i = 1; i < m; i++)
+        if (fabs(v[i]) > s)
+            s = fabs(v[i]);
+    return s;
+}
+
+/* half_angle_coefficients: (s_θ, v_θ, c_θ) from the half angle */
+static inline void
+half_angle_coefficients(double half, double *a, double *b, double *c)
+{
+    double sh = sin(half), ch = cos(half), s2 = 2.0 * sh;
+    *a = s2 * ch;
+    *b = s2 * sh;
+    *c = 1.0 - *b;
+}
+
+/* axis_angle_entries */
+static inline int
+axis_angle_one(const double *k, double theta, double *r)
+{
+    double scale = max_abs(k, 3);
+    if (scale == 0.0)
         return 0;
-    Py_ssize_t n = in[0].len / (Py_ssize_t)sizeof(double);
-    ok = out->len == 9 * n * (Py_ssize_t)sizeof(double);
+    double x = k[0] / scale, y = k[1] / scale, z = k[2] / scale;
+    double n = sqrt(x * x + y * y + z * z), a, b, c;
+    half_angle_coefficients(0.5 * theta, &a, &b, &c);
+    rotation_entries(x / n, y / n, z / n, a, b, c, r);
+    return 1;
+}
+
+/* rotvec_entries */
+static inline void
+rotvec_one(const double *w, double *r)
+{
+    double scale = max_abs(w, 3);
+    if (!(scale > 0.0))
+        scale = 1.0;
+    double x = w[0] / scale, y = w[1] / scale, z = w[2] / scale;
+    double n = sqrt(x * x + y * y + z * z), n1 = n > 0.0 ? n : 1.0, a, b, c;
+    half_angle_coefficients(n * (0.5 * scale), &a, &b, &c);
+    rotation_entries(x / n1, y / n1, z / n1, a, b, c, r);
+}
+
+/* quaternion_entries */
+static inline int
+quaternion_one(const double *q, double *r)
+{
+    double scale = max_abs(q, 4);
+    if (scale == 0.0)
+        return 0;
+    double w = q[0] / scale, x = q[1] / scale, y = q[2] / scale, z = q[3] / scale;
+    double n2 = w * w + x * x + y * y + z * z;
+    double b = 2.0 / n2, a = w * b, c = a * w - 1.0;
+    rotation_entries(x, y, z, a, b, c, r);
+    return 1;
+}
+
+/* Buffers of m n doubles (n from the output's 9 n), or an error set. */
+static int
+sizes_ok(Py_buffer *in, const int *m, int n_in, Py_buffer *out, Py_ssize_t *n)
+{
+    *n = out->len / (Py_ssize_t)(9 * sizeof(double));
+    int ok = out->len == *n * 9 * (Py_ssize_t)sizeof(double);
     for (int i = 0; i < n_in; i++)
-        ok = ok && in[i].len == n * (Py_ssize_t)sizeof(double);
-    if (!ok) {
-        for (int i = 0; i < n_in; i++)
-            PyBuffer_Release(&in[i]);
-        PyBuffer_Release(out);
-        PyErr_Format(PyExc_ValueError, "rotlib._kernel: %d buffers of n float64 and one of "
-                     "9 n expected", n_in);
-    }
+        ok = ok && in[i].len == *n * m[i] * (Py_ssize_t)sizeof(double);
+    if (!ok)
+        PyErr_SetString(PyExc_ValueError, "rotlib._kernel: buffer sizes do not match "
+                        "(contiguous float64 inputs and an output of 9 n expected)");
     return ok;
 }
 
@@ -66,47 +114,75 @@ release(int n_in, Py_buffer *in, Py_buffer *out)
 }
 
 static PyObject *
-rotation_rows(PyObject *self, PyObject *args)
+axis_angle_rows(PyObject *self, PyObject *args)
 {
-    Py_buffer in[6], out;
-    if (!get_buffers(args, "y*y*y*y*y*y*w*", 6, in, &out))
+    Py_buffer in[2], out;
+    static const int m[2] = {3, 1};
+    Py_ssize_t n, i, bad = -1;
+    if (!PyArg_ParseTuple(args, "y*y*w*", &in[0], &in[1], &out))
         return NULL;
-    Py_ssize_t n = in[0].len / (Py_ssize_t)sizeof(double);
-    const double *x = in[0].buf, *y = in[1].buf, *z = in[2].buf;
-    const double *a = in[3].buf, *b = in[4].buf, *c = in[5].buf;
+    if (!sizes_ok(in, m, 2, &out, &n)) {
+        release(2, in, &out);
+        return NULL;
+    }
+    const double *k = in[0].buf, *theta = in[1].buf;
+    double *r = out.buf;
+    Py_BEGIN_ALLOW_THREADS
+    for (i = 0; i < n; i++)
+        if (!axis_angle_one(k + 3 * i, theta[i], r + 9 * i)) {
+            bad = i;
+            break;
+        }
+    Py_END_ALLOW_THREADS
+    release(2, in, &out);
+    return PyLong_FromSsize_t(bad);
+}
+
+static PyObject *
+rotvec_rows(PyObject *self, PyObject *args)
+{
+    Py_buffer in[1], out;
+    static const int m[1] = {3};
+    Py_ssize_t n;
+    if (!PyArg_ParseTuple(args, "y*w*", &in[0], &out))
+        return NULL;
+    if (!sizes_ok(in, m, 1, &out, &n)) {
+        release(1, in, &out);
+        return NULL;
+    }
+    const double *w = in[0].buf;
     double *r = out.buf;
     Py_BEGIN_ALLOW_THREADS
     for (Py_ssize_t i = 0; i < n; i++)
-        one_rotation(x[i], y[i], z[i], a[i], b[i], c[i], r + 9 * i);
+        rotvec_one(w + 3 * i, r + 9 * i);
     Py_END_ALLOW_THREADS
-    release(6, in, &out);
+    release(1, in, &out);
     Py_RETURN_NONE;
 }
 
-/* R_{k,θ} from the axis k = (x, y, z), any length, and t = tan(θ/2):
- * g = 2 / (1 + t²), s_θ = t g, v_θ = t² g, c_θ = 1 - v_θ, then a = s_θ / |k|, b = v_θ / |k|².
- * False (and out partly written) if some |k|² is zero, subnormal or infinite: the caller
- * rescales those axes first. */
 static PyObject *
-axis_angle_rows(PyObject *self, PyObject *args)
+quaternion_rows(PyObject *self, PyObject *args)
 {
-    Py_buffer in[4], out;
-    if (!get_buffers(args, "y*y*y*y*w*", 4, in, &out))
+    Py_buffer in[1], out;
+    static const int m[1] = {4};
+    Py_ssize_t n, i, bad = -1;
+    if (!PyArg_ParseTuple(args, "y*w*", &in[0], &out))
         return NULL;
-    Py_ssize_t n = in[0].len / (Py_ssize_t)sizeof(double), i;
-    const double *x = in[0].buf, *y = in[1].buf, *z = in[2].buf, *t = in[3].buf;
+    if (!sizes_ok(in, m, 1, &out, &n)) {
+        release(1, in, &out);
+        return NULL;
+    }
+    const double *q = in[0].buf;
     double *r = out.buf;
     Py_BEGIN_ALLOW_THREADS
-    for (i = 0; i < n; i++) {
-        double n2 = x[i] * x[i] + y[i] * y[i] + z[i] * z[i];
-        if (!(n2 >= DBL_MIN && n2 <= DBL_MAX))
+    for (i = 0; i < n; i++)
+        if (!quaternion_one(q + 4 * i, r + 9 * i)) {
+            bad = i;
             break;
-        double t2 = t[i] * t[i], g = 2.0 / (1.0 + t2), v = t2 * g;
-        one_rotation(x[i], y[i], z[i], t[i] * g / sqrt(n2), v / n2, 1.0 - v, r + 9 * i);
-    }
+        }
     Py_END_ALLOW_THREADS
-    release(4, in, &out);
-    return PyBool_FromLong(i == n);
+    release(1, in, &out);
+    return PyLong_FromSsize_t(bad);
 }
 
 static inline double
@@ -157,11 +233,14 @@ orthonormality(PyObject *self, PyObject *args)
 }
 
 static PyMethodDef methods[] = {
-    {"rotation_rows", rotation_rows, METH_VARARGS,
-     "rotation_rows(x, y, z, a, b, c, out): R = c I + a [k]x + b k k^T into out (n, 9)."},
     {"axis_angle_rows", axis_angle_rows, METH_VARARGS,
-     "axis_angle_rows(x, y, z, t, out): R_{k,theta} with t = tan(theta/2) into out (n, 9);"
-     " False if an axis needs rescaling."},
+     "axis_angle_rows(k, theta, out): R_{k,theta} into out (n, 9); -1, or the index of the"
+     " first zero axis."},
+    {"rotvec_rows", rotvec_rows, METH_VARARGS,
+     "rotvec_rows(w, out): exp([w]x) into out (n, 9)."},
+    {"quaternion_rows", quaternion_rows, METH_VARARGS,
+     "quaternion_rows(q, out): R(q) into out (n, 9); -1, or the index of the first zero"
+     " quaternion."},
     {"orthonormality", orthonormality, METH_VARARGS,
      "orthonormality(r, err, det): max |R^T R - I| and det R of the matrices whose entries"
      " are the rows of r (9, n)."},

@@ -1,7 +1,8 @@
 """Axis-angle: R_{k,θ}, the rotation by θ about the unit axis k.
 
 Forward (the text's matrix, i.e. Rodrigues' formula R = I + s_θ K + v_θ K², K = [k]_x) with
-v_θ = 1 - c_θ computed as 2 sin²(θ/2), which keeps its digits for small θ.
+v_θ = 1 - c_θ computed as 2 sin²(θ/2), which keeps its digits for small θ: one formula for a
+single call and a batch, :func:`rotlib._rodrigues.axis_angle_entries`.
 
 Inverse, accurate everywhere: the text's θ = acos((tr R - 1)/2) loses half its digits near
 θ = 0 and π, and k = (r32 - r23, r13 - r31, r21 - r12) / (2 s_θ) divides 0 by 0 at θ = π.
@@ -14,10 +15,9 @@ import sys
 
 import numpy as np
 
-from ._backend import (SCALAR, SCALAR_TYPES, VECTOR, angles, at_index, chunks,
-                       finite_scalars, is_scalar, real_array)
-from ._rodrigues import (compiled_axis_angle, half_angle_tan, rotation_rows, sin_vers,
-                         workspace)
+from ._backend import (SCALAR, SCALAR_TYPES, angles, at_index, finite_scalars, is_scalar,
+                       real_array)
+from ._rodrigues import axis_angle_entries, batch
 from .so3 import DEFAULT_TOL, apply_to_rotations
 from .quaternion import shepperd_row
 
@@ -30,7 +30,7 @@ def _axis_components(k):
 
     A tuple of three Python floats for a single axis, a float64 array S+(3,) for a stack.
     Raises InputTypeError (see :func:`rotlib._backend.real_array`) for non-real axes and
-    ValueError for non-finite or wrongly shaped axes (zero axes: see _unit).
+    ValueError for non-finite or wrongly shaped axes (zero axes: see :func:`axis_angle_to_matrix`).
     """
     if type(k) in (list, tuple) and len(k) == 3 and all(type(c) in SCALAR_TYPES for c in k):
         finite = finite_scalars(k, "axis")                   # one axis: no array needed
@@ -52,73 +52,6 @@ def _axis_components(k):
     if not finite:
         raise ValueError("axis contains non-finite values")
     return x, y, z
-
-
-def _unit(m, x, y, z):
-    """(x, y, z) / |(x, y, z)|; ValueError for a zero axis."""
-    n2 = x * x + y * y + z * z
-    low, high = m.extent(n2)
-    if not (low >= sys.float_info.min and high < math.inf):   # zero, or squares lost digits
-        # (a subnormal or infinite sum of squares): rescale by the largest component first
-        scale = m.max(m.abs(x), m.abs(y), m.abs(z))
-        if not m.extent(scale)[0] > 0:
-            raise ValueError("axis must be non-zero: a zero vector defines no rotation axis")
-        x, y, z = x / scale, y / scale, z / scale
-        n2 = x * x + y * y + z * z
-    inv = 1.0 / m.sqrt(n2)
-    return x * inv, y * inv, z * inv
-
-
-def _rodrigues_rows(k, t, out, shape=None):
-    """R = c I + s [u]x + (1 - c) u u^T into ``out`` (n, 9), u = k / |k|, chunk by chunk.
-
-    The batch form of :func:`_rodrigues`: one compiled loop from tan(θ/2) where rotlib's C
-    kernel was built (``axis_angle_rows`` of ``rotlib/_kernel.c``), else numpy and
-    :func:`rotlib._rodrigues.rotation_rows`, the normalisation folded into the coefficients,
-    (1 - c) / |k|² and s / |k| (and skipped for axes that are unit to rounding). Zero, tiny
-    or huge axes, and angles of over a million turns, always take the numpy route. ``shape``:
-    the batch's shape, for the index in the error about a zero axis.
-    """
-    for part in chunks(len(t)):
-        theta = t[part]
-        if not len(theta):                             # an empty batch
-            continue
-        ws = workspace(len(theta))
-        K = ws[12:15]
-        np.copyto(K, k[part].T)                        # contiguous rows
-        tan_half = half_angle_tan(theta, ws[9])        # None: sin and cos (huge angles)
-        if (compiled_axis_angle is not None and tan_half is not None
-                and compiled_axis_angle(K[0], K[1], K[2], tan_half, out[part])):
-            continue                                   # one loop did it all
-        n2 = np.einsum("ij,ij->j", K, K, out=ws[15])
-        low, high = n2.min(), n2.max()
-        s, v, c = sin_vers(theta, ws[9:12], tan_half)
-        x, y, z = K
-        if not (low >= sys.float_info.min and high < math.inf):
-            zero = ~K.any(axis=0)
-            if zero.any():
-                where = at_index(shape or (), part.start + int(np.argmax(zero)))
-                raise ValueError(f"axis must be non-zero{where}: a zero vector defines no "
-                                 "rotation axis")
-            x, y, z = _unit(VECTOR, x, y, z)           # tiny or huge axes: rescaled
-        elif not (abs(low - 1.0) <= 4e-16 and abs(high - 1.0) <= 4e-16):
-            s /= np.sqrt(n2, out=ws[16])               # s_θ / |k| and vers θ / |k|²
-            v /= n2
-        rotation_rows(x, y, z, s, v, c, out[part], ws)
-    return out
-
-
-def _rodrigues(m, t, kx, ky, kz):
-    kx, ky, kz = _unit(m, kx, ky, kz)
-    sh, ch = m.sin(0.5 * t), m.cos(0.5 * t)
-    s, c = 2.0 * sh * ch, (ch - sh) * (ch + sh)        # s_θ, c_θ from the half angle
-    v = 2.0 * sh * sh                                  # vers θ = 1 - c_θ, no cancellation
-    xs, ys, zs = kx * s, ky * s, kz * s
-    xv, yv, zv = kx * v, ky * v, kz * v
-    xy, xz, yz = kx * yv, kx * zv, ky * zv             # each used twice
-    return (kx * xv + c, xy - zs, xz + ys,
-            xy + zs, ky * yv + c, yz - xs,
-            xz - ys, yz + xs, kz * zv + c)
 
 
 def axis_angle_to_matrix(k, theta, degrees=False):
@@ -157,7 +90,9 @@ def axis_angle_to_matrix(k, theta, degrees=False):
             raise ValueError(f"angle must be finite, got {theta}")
         theta = math.radians(theta) if degrees else theta
         if type(axis) is tuple:                        # one rotation: math floats only
-            return np.array(_rodrigues(SCALAR, theta, *axis)).reshape(3, 3)
+            if not any(axis):
+                raise ValueError(_ZERO_AXIS.format(where=""))
+            return np.array(axis_angle_entries(SCALAR, *axis, theta)).reshape(3, 3)
     else:
         theta = angles(theta, degrees=degrees)[2][0]   # checked, then converted
     if type(axis) is tuple:
@@ -172,9 +107,13 @@ def axis_angle_to_matrix(k, theta, degrees=False):
                              f"{axis.shape}, angles {t.shape}") from None
         axis, t = np.broadcast_to(axis, shape + (3,)), np.broadcast_to(t, shape)
     out = np.empty(shape + (3, 3))
-    with np.errstate(over="ignore"):                   # a huge axis: _unit rescales it
-        _rodrigues_rows(axis.reshape(-1, 3), t.reshape(-1), out.reshape(-1, 9), shape)
+    bad = batch("axis_angle", out.reshape(-1, 9), axis.reshape(-1, 3), t.reshape(-1))
+    if bad >= 0:
+        raise ValueError(_ZERO_AXIS.format(where=at_index(shape, bad)))
     return out
+
+
+_ZERO_AXIS = "axis must be non-zero{where}: a zero vector defines no rotation axis"
 
 
 def _axis_angle(r, m):

@@ -13,12 +13,15 @@ Conventions, written down once:
   accepted by :func:`rotvec_to_matrix` (its norm is the angle), and R = exp([w]_x).
 """
 import math
+import sys
 
 import numpy as np
 
 from ._backend import SCALAR, VECTOR, at_index, chunks, finite_scalars, is_scalar, real_array
-from ._rodrigues import half_angle_tan, rotation_rows, sin_vers, vector_rows
+from ._rodrigues import batch, quaternion_entries, rotvec_entries
 from .so3 import DEFAULT_TOL, NotARotationError, apply_to_rotations
+
+_UPSCALE = 2.0 ** 600             # exact rescaling of vectors whose squares are subnormal
 
 
 def _vectors(v, n, what):
@@ -44,17 +47,6 @@ def _single(v, n):
 
 # ---------------------------------------------------------------------------------------
 # quaternion -> matrix
-
-
-def _q_entries(w, x, y, z, s):
-    """R(q) for q = (w, x, y, z) with s = 2 / |q|^2 (so q need not be unit)."""
-    xs, ys, zs = x * s, y * s, z * s
-    wx, wy, wz = w * xs, w * ys, w * zs
-    xx, xy, xz = x * xs, x * ys, x * zs
-    yy, yz, zz = y * ys, y * zs, z * zs
-    return (1.0 - (yy + zz), xy - wz, xz + wy,
-            xy + wz, 1.0 - (xx + zz), yz - wx,
-            xz - wy, yz + wx, 1.0 - (xx + yy))
 
 
 def quaternion_to_matrix(q):
@@ -85,38 +77,19 @@ def quaternion_to_matrix(q):
     """
     one = _single(q, 4)
     if one is not None:
-        w, x, y, z = one
-        n2 = w * w + x * x + y * y + z * z
-        if 1e-300 < n2 < 1e300:                            # else rescale (below), or zero
-            return np.array(_q_entries(w, x, y, z, 2.0 / n2)).reshape(3, 3)
+        if not any(one):
+            raise ValueError(_ZERO_QUATERNION.format(where=""))
+        return np.array(quaternion_entries(SCALAR, *one)).reshape(3, 3)
     q = _vectors(q, 4, "quaternion")
     S = q.shape[:-1]
-    flat = q.reshape(-1, 4)
-    out = np.empty((flat.shape[0], 9))
-    for part in chunks(flat.shape[0]):
-        rows = vector_rows(flat[part])                   # c: (4, n), contiguous rows
-        if rows is None:                                 # an empty batch
-            continue
-        ws, c, n2 = rows
-        if not (n2.min() > 1e-300 and n2.max() < 1e300):   # zero, or squares out of range
-            c = _rescaled(c, S, part.start)
-            n2 = np.einsum("ij,ij->j", c, c)
-        b = np.divide(2.0, n2, out=n2)                   # R = c I + a [v]x + b v v^T with
-        a = np.multiply(c[0], b, out=ws[17])             # a = 2w/|q|², b = 2/|q|²,
-        cc = np.multiply(a, c[0], out=ws[18])            # c = 2w²/|q|² - 1
-        cc -= 1.0
-        rotation_rows(c[1], c[2], c[3], a, b, cc, out[part], ws)
-    return out.reshape(S + (3, 3))
+    out = np.empty(S + (3, 3))
+    bad = batch("quaternion", out.reshape(-1, 9), q.reshape(-1, 4))
+    if bad >= 0:
+        raise ValueError(_ZERO_QUATERNION.format(where=at_index(S, bad)))
+    return out
 
 
-def _rescaled(c, S, start):
-    """Quaternions (4, n) divided by their largest component; ValueError for a zero one."""
-    scale = np.abs(c).max(axis=0)
-    if not scale.min() > 0:
-        where = at_index(S, start + int(np.argmin(scale)))
-        raise ValueError(f"quaternion must be non-zero{where}: the zero quaternion is no "
-                         "rotation")
-    return c / scale
+_ZERO_QUATERNION = "quaternion must be non-zero{where}: the zero quaternion is no rotation"
 
 
 # ---------------------------------------------------------------------------------------
@@ -180,7 +153,7 @@ def matrix_to_quaternion(R, tol=DEFAULT_TOL):
     array([0., 1., 0., 0.])
     """
     values, shape = apply_to_rotations(R, _shepperd, tol)
-    return np.array(values) + 0.0 if shape is None else values + 0.0
+    return _plus_zero(values, shape)
 
 
 # ---------------------------------------------------------------------------------------
@@ -284,16 +257,6 @@ def skew(w):
     return out
 
 
-def _half_sinc(m, x, y, z):
-    """(cos θ/2, sin(θ/2)/θ) of w = (x, y, z), θ = |w|; sin(θ/2)/θ keeps its digits for
-    every θ > 0 (no cancellation) and is 1/2 at θ = 0."""
-    theta = m.sqrt(x * x + y * y + z * z)
-    if not m.extent(theta)[1] < 1e150:                    # squares overflowed: the long way
-        theta = m.hypot(m.hypot(x, y), z)
-    half = 0.5 * theta
-    return m.cos(half), m.where(theta > 0, m.sin(half) / m.where(theta > 0, theta, 1.0), 0.5)
-
-
 def rotvec_to_matrix(w):
     """exp([w]_x): the rotation by θ = |w| about w / |w| (the identity for w = 0).
 
@@ -318,40 +281,22 @@ def rotvec_to_matrix(w):
     """
     one = _single(w, 3)
     if one is not None:
-        x, y, z = one
-        c, r = _half_sinc(SCALAR, x, y, z)
-        return np.array(_q_entries(c, r * x, r * y, r * z, 2.0)).reshape(3, 3)
+        return np.array(rotvec_entries(SCALAR, *one)).reshape(3, 3)
     w = _vectors(w, 3, "rotation vector")
-    S = w.shape[:-1]
-    flat = w.reshape(-1, 3)
-    out = np.empty((flat.shape[0], 9))
-    with np.errstate(over="ignore"):                      # huge vectors: recomputed by hypot
-        for part in chunks(flat.shape[0]):
-            rows = vector_rows(flat[part])                # n2 = θ²
-            if rows is None:                              # an empty batch
-                continue
-            ws, K, n2 = rows
-            theta = np.sqrt(n2, out=ws[16])
-            if not theta.max() < 1e150:                   # squares overflowed: the long way
-                theta = np.hypot(np.hypot(K[0], K[1]), K[2])
-                n2 = theta * theta
-            s, v, c = sin_vers(theta, ws[9:12], half_angle_tan(theta, ws[9]))
-            if theta.min() > 0:                           # R = c I + (s/θ) [w]x + (v/θ²) w w^T
-                s /= theta
-                v /= n2
-            else:                                         # the limits at θ = 0: 1 and 1/2
-                zero = theta == 0
-                np.divide(s, theta, out=s, where=~zero)
-                np.divide(v, n2, out=v, where=~zero)
-                s[zero], v[zero] = 1.0, 0.5
-            rotation_rows(K[0], K[1], K[2], s, v, c, out[part], ws)
-    return out.reshape(S + (3, 3))
+    out = np.empty(w.shape[:-1] + (3, 3))
+    batch("rotvec", out.reshape(-1, 9), w.reshape(-1, 3))
+    return out
 
 
 def _rotvec(r, m):
     """θ k from the unit quaternion of r (w >= 0): θ = 2 atan2(|v|, w), accurate at 0 and π."""
     w, x, y, z = _shepperd(r, m)
-    n = m.hypot(m.hypot(x, y), z)
+    n2 = x * x + y * y + z * z
+    f = 1.0
+    if m.extent(n2)[0] < sys.float_info.min:          # θ < ~1e-150: the squares lost digits,
+        f = m.where(n2 < sys.float_info.min, _UPSCALE, 1.0)   # so rescale exactly first
+        n2 = (x * f) * (x * f) + (y * f) * (y * f) + (z * f) * (z * f)
+    n = m.sqrt(n2) / f
     factor = m.where(n > 0, 2.0 * m.atan2(n, w) / m.where(n > 0, n, 1.0), 2.0)
     return factor * x, factor * y, factor * z
 
@@ -378,7 +323,15 @@ def matrix_to_rotvec(R, tol=DEFAULT_TOL):
     array([-0.5,  0. ,  0. ])
     """
     values, shape = apply_to_rotations(R, _rotvec, tol)
-    return np.array(values) + 0.0 if shape is None else values + 0.0
+    return _plus_zero(values, shape)
+
+
+def _plus_zero(values, shape):
+    """The kernel's outputs as an array, -0.0 made 0.0 (in place: no second array)."""
+    if shape is None:
+        return np.array(values) + 0.0
+    values += 0.0
+    return values
 
 
 # ---------------------------------------------------------------------------------------
@@ -393,21 +346,24 @@ def slerp(R0, R1, t):
 
     Parameters
     ----------
-    R0, R1 : array_like, shape S+(3, 3)
-        Rotation matrices; checked.
+    R0, R1 : array_like, shapes S0+(3, 3) and S1+(3, 3)
+        Rotation matrices; checked. Their leading shapes broadcast to the batch shape S:
+        the pairs (R0, R1).
     t : float or array_like, shape T
-        Fractions in [0, 1]; broadcast against S.
+        Fractions in [0, 1]. Every fraction applies to every pair: the result has t's axes
+        first, then the pairs' (like ``numpy.multiply.outer``). For one fraction per pair,
+        take the diagonal of the result or call once per fraction.
 
     Returns
     -------
-    ndarray, shape broadcast(S, T)+(3, 3)
+    ndarray, shape T+S+(3, 3)
 
     Raises
     ------
     NotARotationError
         If R0 or R1 is not a rotation matrix.
     ValueError
-        If a t is outside [0, 1] or not finite.
+        If a t is outside [0, 1] or not finite, or S0 and S1 do not broadcast.
 
     Examples
     --------
@@ -416,6 +372,8 @@ def slerp(R0, R1, t):
     True
     >>> rl.slerp(np.eye(3), rl.rotz(1.0), [0, 0.5, 1]).shape
     (3, 3, 3)
+    >>> rl.slerp(np.stack([np.eye(3)] * 2), rl.rotz(1.0), np.linspace(0, 1, 5)).shape
+    (5, 2, 3, 3)
     """
     if is_scalar(t):                                       # one fraction: no array work
         if not 0.0 <= t <= 1.0:
@@ -426,18 +384,49 @@ def slerp(R0, R1, t):
         if bad.any():
             raise ValueError(f"t must be in [0, 1], got {t[bad].flat[0]} "
                              f"({int(bad.sum())} of {t.size} outside)")
-        t = t[..., None]
     R0, R1 = _endpoint(R0, "R0"), _endpoint(R1, "R1")
-    if R0.shape == R1.shape == (3, 3):                     # one arc: no second check
-        delta = np.array(_rotvec((R0.T @ R1).ravel().tolist(), SCALAR))
-        return R0 @ rotvec_to_matrix(t * delta)
     try:
-        np.broadcast_shapes(R0.shape[:-2], R1.shape[:-2], np.shape(t)[:-1])
+        S = np.broadcast_shapes(R0.shape[:-2], R1.shape[:-2])
     except ValueError:
-        raise ValueError(f"shapes do not broadcast together: R0 {R0.shape}, R1 {R1.shape}, "
-                         f"t {np.shape(t)[:-1]}") from None
-    delta = matrix_to_rotvec(np.swapaxes(R0, -1, -2) @ R1)
-    return R0 @ rotvec_to_matrix(t * delta)
+        raise ValueError(f"shapes do not broadcast together: R0 {R0.shape}, "
+                         f"R1 {R1.shape}") from None
+    if S == () and is_scalar(t):                           # one arc, one fraction: floats
+        a, b = R0.ravel().tolist(), R1.ravel().tolist()
+        w = _rotvec(_product(_transposed(a), b), SCALAR)
+        step = rotvec_entries(SCALAR, *(t * v for v in w))
+        return np.array(_product(a, step)).reshape(3, 3)
+    a, b = _entries(R0), _entries(R1)
+    with np.errstate(over="ignore", under="ignore"):
+        delta = matrix_to_rotvec(_stacked(_product(_transposed(a), b), S))   # S+(3,)
+        t = np.asarray(t)
+        step = rotvec_to_matrix(t.reshape(t.shape + (1,) * (len(S) + 1)) * delta)
+        out = _stacked(_product(a, _entries(step)), t.shape + S)
+    return out
+
+
+def _entries(R):
+    """The nine entries R[..., i, j] (views), row-major."""
+    return [R[..., i, j] for i in range(3) for j in range(3)]
+
+
+def _transposed(r):
+    """The entries of R^T from those of R."""
+    return [r[j * 3 + i] for i in range(3) for j in range(3)]
+
+
+def _product(a, b):
+    """The entries of A B from those of A and B (row-major), the same sums in the same order
+    for floats and arrays (a matrix product in BLAS may fuse or reorder them)."""
+    return [a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j]
+            for i in range(3) for j in range(3)]
+
+
+def _stacked(entries, shape):
+    """Matrices S+(3, 3) from their nine entries (arrays broadcasting to S, or scalars)."""
+    out = np.empty(shape + (3, 3))
+    for k, e in enumerate(entries):
+        out[..., k // 3, k % 3] = e
+    return out
 
 
 def _endpoint(R, name):

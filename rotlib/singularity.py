@@ -53,7 +53,7 @@ def singular_margin(R, convention="zyz", tol=DEFAULT_TOL):
         i, j = _MARGIN_ENTRIES[convention]
     except KeyError:
         raise ValueError(f"convention must be 'zyz' or 'rpy', got {convention!r}") from None
-    values, shape = apply_to_rotations(R, lambda r, m: (m.hypot(r[i], r[j]),), tol)
+    values, shape = apply_to_rotations(R, lambda r, m: (m.sqrt(r[i] * r[i] + r[j] * r[j]),), tol)
     return values[0] if shape is None else values[..., 0]
 
 

@@ -1,8 +1,9 @@
 """The shared batch machinery: the Rodrigues kernel of rotlib._rodrigues (axis-angle, rotation
-vectors, quaternions), its per-thread scratch, and the switch interval beside busy threads."""
+vectors, quaternions), batches beside other threads, and the compiled loops' buffer checks."""
 import math
 import sys
 import threading
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import rotlib as rl
-from rotlib import _backend, _rodrigues
+from rotlib import _compiled
 from strategies import ref_axis_angle, unit_vectors
 
 pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
@@ -93,9 +94,7 @@ def test_zero_rotation_vectors_in_a_batch_are_the_identity():
     np.testing.assert_allclose(got[2], rl.roty(0.3), rtol=0, atol=1e-16)
 
 
-def test_scratch_is_per_thread():
-    """Threads computing batches at the same time (each with its own scratch rows) get
-    their own answers."""
+def test_threads_computing_batches_at_once_get_their_own_answers():
     rng = np.random.default_rng(5)
     jobs = [(rng.normal(size=(3000, 3)), rng.uniform(-9, 9, 3000)) for _ in range(4)]
     expected = [rl.axis_angle_to_matrix(k, t) for k, t in jobs]
@@ -112,11 +111,11 @@ def test_scratch_is_per_thread():
         th.join()
     for g, e in zip(got, expected):
         np.testing.assert_array_equal(g, e)
-    assert _rodrigues.workspace(10).shape == (_rodrigues.ROWS, 10)
-    assert _rodrigues.workspace(_backend.CHUNK + 1).base is None   # big chunks: fresh
 
 
-def test_switch_interval_is_lowered_only_beside_other_threads_and_restored():
+def test_no_interpreter_setting_changes_beside_other_threads():
+    """Batches once lowered the switch interval for the whole process while another thread
+    existed (always, in a Jupyter kernel), and a fork inside a batch kept it lowered."""
     before = sys.getswitchinterval()
     seen = []
     R = rl.rotvec_to_matrix(np.random.default_rng(1).normal(size=(20_000, 3)))
@@ -126,25 +125,20 @@ def test_switch_interval_is_lowered_only_beside_other_threads_and_restored():
         return (r[0],)
 
     from rotlib.so3 import apply_to_rotations
-    apply_to_rotations(R, spy)                      # alone: untouched
-    assert set(seen) == {before}
     stop = threading.Event()
     other = threading.Thread(target=stop.wait)
     other.start()
     try:
-        seen.clear()
         apply_to_rotations(R, spy)
-        assert seen and all(v == pytest.approx(min(before, _backend.SWITCH_INTERVAL)) for v in seen)
-        assert sys.getswitchinterval() == before     # restored after the batch
-        seen.clear()
-        bad = R.copy()
-        bad[-1] *= 2                                 # the last chunk is refused mid-batch
-        with pytest.raises(rl.NotARotationError):
-            apply_to_rotations(bad, spy)
-        assert sys.getswitchinterval() == before     # and after an error too
+        rl.matrix_to_zyz(R)
+        rl.axis_angle_to_matrix(np.ones((20_000, 3)), np.ones(20_000))
+        assert seen and set(seen) == {before}
+        assert sys.getswitchinterval() == before
     finally:
         stop.set()
         other.join()
+    source = "".join(p.read_text() for p in Path(rl.__file__).parent.glob("*.py"))
+    assert "setswitchinterval" not in source
 
 
 def test_slerp_of_one_fraction_validates_it():
@@ -159,83 +153,24 @@ def test_slerp_of_one_fraction_validates_it():
     np.testing.assert_allclose(rl.slerp(np.eye(3), rl.rotz(1.0), 1), rl.rotz(1.0), atol=1e-15)
 
 
-@pytest.mark.skipif(not _rodrigues.COMPILED, reason="rotlib/_kernel.c was not built here")
-@settings(max_examples=50)
-@given(n=st.integers(0, 300), seed=st.integers(0, 2**32 - 1),
-       scale=st.sampled_from([1.0, 1e-300, 1e150, 1e300]))
-def test_compiled_loop_gives_the_bits_of_the_numpy_passes(n, seed, scale):
-    """rotlib/_kernel.c and rotation_rows_numpy: the same arithmetic in the same order."""
-    rng = np.random.default_rng(seed)
-    x, y, z, a, b, c = rng.normal(size=(6, n)) * scale
-    compiled, numpy_ = np.empty((n, 9)), np.empty((n, 9))
-    with np.errstate(all="ignore"):
-        _rodrigues._compiled(x, y, z, a, b, c, compiled)
-        _rodrigues.rotation_rows_numpy(x, y, z, a, b, c, numpy_, _rodrigues.workspace(n))
-    np.testing.assert_array_equal(compiled, numpy_)
+@pytest.mark.skipif(not _compiled.COMPILED, reason="rotlib/_kernel.c was not built here")
+def test_compiled_loops_refuse_mismatched_buffers():
+    k, t = np.zeros((4, 3)), np.zeros(4)
+    with pytest.raises(ValueError, match="buffer sizes"):
+        _compiled.axis_angle_rows(k, t, np.empty((3, 9)))
+    with pytest.raises(ValueError, match="buffer sizes"):
+        _compiled.quaternion_rows(k, np.empty((4, 9)))
+    with pytest.raises((TypeError, BufferError)):
+        _compiled.rotvec_rows(k, np.empty((4, 18))[:, ::2])   # not contiguous
 
 
-@pytest.mark.skipif(not _rodrigues.COMPILED, reason="rotlib/_kernel.c was not built here")
-def test_compiled_loop_refuses_mismatched_buffers():
-    x = np.zeros(4)
-    with pytest.raises(ValueError, match="6 buffers"):
-        _rodrigues._compiled(x, x, x, x, x, x, np.empty((3, 9)))
-    with pytest.raises(TypeError):
-        _rodrigues._compiled(x, x, x, x, x, x, np.empty((4, 9))[:, ::2])   # not contiguous
-
-
-def test_without_the_compiled_loop_the_answers_are_the_same():
-    """ROTLIB_NO_C=1 (a machine without a C compiler) gives the same matrices."""
-    import subprocess
-    code = ("import numpy as np, rotlib as rl, rotlib._rodrigues as r\n"
-            "rng = np.random.default_rng(7)\n"
-            "k, t, q, w = (rng.normal(size=(5000, 3)), rng.uniform(-20, 20, 5000),\n"
-            "              rng.normal(size=(5000, 4)), rng.normal(size=(5000, 3)))\n"
-            "out = np.stack([rl.quaternion_to_matrix(q), rl.rotvec_to_matrix(w),\n"
-            "                rl.axis_angle_to_matrix(k, t)])\n"
-            "import sys; sys.stdout.buffer.write(bytes([r.COMPILED]) + out.tobytes())\n")
-    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, check=True,
-                           env={**__import__("os").environ, **extra}).stdout
-            for extra in ({}, {"ROTLIB_NO_C": "1"})]
-    assert runs[1][0] == 0                              # the numpy passes were used
-    with_c, without = (np.frombuffer(r[1:]).reshape(3, 5000, 3, 3) for r in runs)
-    np.testing.assert_array_equal(with_c[:2], without[:2])   # the same bits
-    np.testing.assert_allclose(with_c[2], without[2], rtol=0, atol=1e-15)   # axis_angle_rows
-
-
-@pytest.mark.skipif(not _rodrigues.COMPILED, reason="rotlib/_kernel.c was not built here")
-@settings(max_examples=50)
-@given(n=st.integers(1, 300), seed=st.integers(0, 2**32 - 1),
-       scale=st.sampled_from([1.0, 1e-150, 1e-160, 1e150, 1e160, 0.0]))
-def test_compiled_axis_angle_agrees_with_the_numpy_route(n, seed, scale):
-    """axis_angle_rows normalises each axis in the loop; axes whose squares leave the normal
-    range (|k| < 1.5e-154 or > 1.3e154, zero) make it return False for the numpy route."""
-    rng = np.random.default_rng(seed)
-    k, theta = rng.normal(size=(n, 3)) * scale, rng.uniform(-math.pi, math.pi, n)
-    K = np.ascontiguousarray(k.T)
-    t = np.tan(0.5 * theta)
-    out = np.empty((n, 9))
-    done = _rodrigues.compiled_axis_angle(K[0], K[1], K[2], t, out)
-    with np.errstate(over="ignore", under="ignore"):
-        n2 = (k * k).sum(axis=1)
-    assert done == bool(((n2 >= sys.float_info.min) & (n2 < math.inf)).all())
-    if not scale:
-        return
-    unit = k / np.abs(k).max(axis=1, keepdims=True)          # a reference without underflow
-    if done:
-        np.testing.assert_allclose(out.reshape(n, 3, 3), ref_axis_angle(unit, theta), rtol=0,
-                                   atol=2e-15)
-    np.testing.assert_allclose(rl.axis_angle_to_matrix(k, theta), ref_axis_angle(unit, theta),
-                               rtol=0, atol=2e-15)
-
-
-@pytest.mark.skipif(not _rodrigues.COMPILED, reason="rotlib/_kernel.c was not built here")
+@pytest.mark.skipif(not _compiled.COMPILED, reason="rotlib/_kernel.c was not built here")
 @settings(max_examples=50)
 @given(n=st.integers(0, 200), seed=st.integers(0, 2**32 - 1),
        special=st.sampled_from([None, np.nan, np.inf, -np.inf, 1e200, 0.0]))
 def test_compiled_check_gives_the_bits_of_the_numpy_check(n, seed, special):
     """The orthonormality check of every function taking a matrix: max |R^T R - I| and
     det R, NaN kept (a NaN entry is never within tolerance)."""
-    from rotlib import _compiled
     from rotlib._backend import VECTOR
     from rotlib.so3 import _orthonormality
     rng = np.random.default_rng(seed)
