@@ -20,15 +20,22 @@ def first_angle(a, b, branch, m):
 
     Returns
     -------
-    h, c, s, phi
-        |(a, b)|, then c_φ, s_φ (1, 0 at the singularity) and φ itself.
+    p, c, s, phi
+        c_φ, s_φ (1, 0 at the singularity) and φ itself, after p: the value of s_θ
+        (resp. c_θ) times the branch that the caller's θ is to reproduce. That is h in
+        general; at the singularity, where φ = 0 leaves only a tilt about y, it is the part
+        of (a, b) along x that such a tilt can reproduce (a times the branch, or 0 if its
+        sign is the other branch's): the closest matrix with φ = 0 (keeping h instead
+        misplaced the rest of the tilt, doubling the error for φ near π).
     """
     h = m.sqrt(a * a + b * b)
     singular = h <= SINGULAR_TOL
     h1 = m.where(singular, 1.0, h)
     c = m.where(singular, 1.0, branch * a / h1)
     s = m.where(singular, 0.0, branch * b / h1)
-    return h, c, s, m.atan2(s, c)
+    along = branch * a
+    p = m.where(singular, m.where(along > 0.0, along, 0.0), h)
+    return p, c, s, m.atan2(s, c)
 
 
 _MARGIN_ENTRIES = {"zyz": (2, 5), "rpy": (0, 3)}   # (r13, r23) and (r11, r21), row-major

@@ -215,6 +215,30 @@ def axis_angle_near_singular(draw):
     return k, PI - draw(tiny(-18, -12))
 
 
+#: the singular test's threshold (rotlib.SINGULAR_TOL), written out: hypot(r13, r23) for ZYZ,
+#: hypot(r11, r21) for RPY
+THRESHOLD = 1e-15
+
+
+def at_threshold():
+    """|sin θ| (ZYZ) or |cos θ| (RPY) within 1e-15 of the singular threshold, either side
+    (0 .. 2e-15), the threshold itself and its neighbours included."""
+    edges = [THRESHOLD, np.nextafter(THRESHOLD, 0), np.nextafter(THRESHOLD, 1), 0.0, 9e-16]
+    return st.one_of(st.sampled_from(edges), st.floats(0.0, 2 * THRESHOLD))
+
+
+@st.composite
+def rotation_vectors(draw, max_norm=1e300):
+    """Rotation vectors of any finite size: a direction times 10**e, e up to log10(max_norm),
+    and vectors with one huge and two tiny components."""
+    k = draw(unit_vectors())
+    size = 10.0 ** draw(st.floats(-300, np.log10(max_norm)))
+    w = k * size
+    if draw(st.booleans()):
+        w[1:] *= 10.0 ** -draw(st.floats(0, 300))
+    return w
+
+
 @st.composite
 def notebook_near_singular(draw, outer="z", centres=ZYZ_SINGULAR, last="z"):
     """R_{outer,phi} R_{y,a} R_{y,theta-a} R_{last,psi}: near-singular with noise everywhere."""

@@ -4,14 +4,16 @@ The general laws (round trips on every set, ranges, branches, singular conventio
 degrees, noisy inputs) come from strategies.EulerLaws; here the ZYZ-specific facts.
 """
 
+import math
+
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import rotlib as rl
-from strategies import (PI, EulerLaws, angles, assert_angles_close, ref_rot, ref_zyz,
-                        tiny, zyz_margin)
+from strategies import (PI, EulerLaws, angles, assert_angles_close, at_threshold, ref_rot,
+                        ref_zyz, tiny, zyz_margin)
 
 pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
 
@@ -91,3 +93,27 @@ def test_quarter_turns():
     # R_{z,pi/2} R_{y,pi/2}: theta = pi/2, phi = pi/2, psi = 0, exactly representable entries
     R = np.round(ref_rot("z", PI / 2) @ ref_rot("y", PI / 2))
     np.testing.assert_allclose(rl.matrix_to_zyz(R), [PI / 2, PI / 2, 0.0], atol=1e-15)
+
+
+@settings(max_examples=300)
+@given(h=at_threshold(), phi=angles, psi=angles, pi_side=st.booleans())
+def test_round_trip_on_both_sides_of_the_singular_threshold(h, phi, psi, pi_side):
+    """Above 1e-15 the general formulas reproduce R to rounding. At or below it φ = 0 leaves
+    only a tilt about y, so the round trip can be no closer than the part of (r13, r23) such
+    a tilt cannot reproduce (|r23|, or h where the sign of r13 is the other branch's); the
+    rebuilt matrix is that close to a few units of 2^-53. Before, θ kept the whole tilt h
+    and the error reached 2h for φ near π (8.9e-16 at h = 9e-16 was 1.8e-15)."""
+    theta = math.asin(h)
+    theta = PI - theta if pi_side else theta
+    R = ref_zyz(phi, theta, psi)
+    for branch in (1, -1):
+        A = rl.matrix_to_zyz(R, branch=branch)
+        err = np.abs(rl.zyz_to_matrix(*A) - R).max()
+        r13, r23 = R[0, 2], R[1, 2]
+        h = math.sqrt(r13 * r13 + r23 * r23)          # rotlib's test, to the bit
+        if h > rl.SINGULAR_TOL:
+            assert err <= 4 * 2.0 ** -53
+        else:
+            assert A[0] == 0.0
+            floor = abs(r23) if branch * r13 > 0 else h
+            assert err <= floor + 4 * 2.0 ** -53

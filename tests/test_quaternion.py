@@ -1,12 +1,12 @@
 """Quaternions, rotation vectors and slerp: accurate everywhere, theta near 0 and pi included."""
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import rotlib as rl
 from strategies import (PI, SET_NAMES, assert_small, frobenius, quaternion_rotations,
-                        ref_axis_angle, ref_quaternion, sample_sets, scipy_rotation, skew,
+                        ref_axis_angle, rotation_vectors, ref_quaternion, sample_sets, scipy_rotation, skew,
                         unit_vectors)
 
 pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
@@ -164,3 +164,21 @@ def test_symbolic_twins_agree_with_the_numbers():
     assert rs.rotvec_to_matrix([0, 0, 0]) == sp.eye(3)
     with pytest.raises(ValueError, match="non-zero"):
         rs.quaternion_to_matrix([0, 0, 0, 0])
+
+
+@settings(max_examples=200)
+@given(w=st.lists(rotation_vectors(), min_size=1, max_size=8))
+def test_rotation_vectors_of_any_finite_size(w):
+    """A batch of rotation vectors up to 1e300 (mixed with small ones): each row is the single
+    call's matrix, a rotation, and fixes its axis. Before, the batch squared θ: beyond 1e154
+    the w w^T term vanished and the row was no rotation."""
+    w = np.array(w + [[0.0, 0.1, 0.0]])
+    got = rl.rotvec_to_matrix(w)
+    assert rl.is_rotation(got, tol=1e-14).all()
+    for R, v in zip(got, w):
+        np.testing.assert_array_equal(R, rl.rotvec_to_matrix(v))
+        if not v.any():
+            continue
+        k = v / np.abs(v).max()
+        k /= np.linalg.norm(k)
+        np.testing.assert_allclose(R @ k, k, rtol=0, atol=1e-15)

@@ -4,14 +4,16 @@ Yaw psi about x0, then pitch theta about y0, then roll phi about z0 (the text's 
 libraries call the x rotation "roll"). General laws from strategies.EulerLaws.
 """
 
+import math
+
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import rotlib as rl
-from strategies import (PI, EulerLaws, angles, assert_angles_close, ref_rpy, rpy_margin,
-                        scipy_rotation, tiny)
+from strategies import (PI, EulerLaws, angles, assert_angles_close, at_threshold, ref_rpy,
+                        rpy_margin, scipy_rotation, tiny)
 
 pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
 
@@ -88,3 +90,27 @@ def test_forward_is_scipys_extrinsic_xyz_reversed(a):
 def test_unknown_convention_is_an_error():
     with pytest.raises(ValueError):
         rl.near_gimbal_lock(np.eye(3), convention="xyz")
+
+
+@settings(max_examples=300)
+@given(h=at_threshold(), phi=angles, psi=angles, down=st.booleans())
+def test_round_trip_on_both_sides_of_the_singular_threshold(h, phi, psi, down):
+    """As for ZYZ (tests/test_euler_zyz.py): at or below the 1e-15 threshold φ = 0 and the
+    round trip is as close as φ = 0 allows (|r21|, or h where the sign of r11 is the other
+    branch's), to a few units of 2^-53; above it, to rounding. Before, pitch π/2 - 9e-16
+    rebuilt with 6.1e-16 for φ = 0.7 and 1e-15 for φ = 3.0 (now 5.8e-16 and 1.3e-16 + the
+    floor)."""
+    theta = PI / 2 - math.asin(h)
+    theta = -theta if down else theta
+    R = ref_rpy(phi, theta, psi)
+    for branch in (1, -1):
+        A = rl.matrix_to_rpy(R, branch=branch)
+        err = np.abs(rl.rpy_to_matrix(*A) - R).max()
+        r11, r21 = R[0, 0], R[1, 0]
+        h = math.sqrt(r11 * r11 + r21 * r21)          # rotlib's test, to the bit
+        if h > rl.SINGULAR_TOL:
+            assert err <= 4 * 2.0 ** -53
+        else:
+            assert A[0] == 0.0
+            floor = abs(r21) if branch * r11 > 0 else h
+            assert err <= floor + 4 * 2.0 ** -53
