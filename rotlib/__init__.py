@@ -11,6 +11,8 @@ Conventions, written down once:
   roll φ about z, pitch θ about y, yaw ψ about x.
 - Every function that takes a rotation matrix checks it and raises
   :class:`NotARotationError` (a ``ValueError``) naming what is wrong and by how much.
+- flags: ``branch`` is the integer 1 or -1, ``degrees`` True or False, ``tol`` (the largest
+  accepted max |R^T R - I|) a finite positive real; anything else is refused.
 - dtypes: integers and floats of any width (and object arrays of real numbers) are computed
   in float64 and come back float64. A float16/float32 rotation is rounded beyond the default
   ``tol=1e-9``; the error says so and suggests a tol (``pass tol=1e-6`` for float32).

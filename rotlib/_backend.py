@@ -131,6 +131,43 @@ def _has_bool(nested):
     return False
 
 
+_REAL_SCALARS = (int, float, np.integer, np.floating)
+
+
+def check_degrees(degrees):
+    """``degrees`` itself if it is True or False; InputTypeError for anything else (a
+    string such as 'yes' is truthy, and 1 or 0 would pass for a flag by accident)."""
+    if type(degrees) is not bool and type(degrees) is not np.bool_:
+        raise InputTypeError(f"degrees must be True or False, got {degrees!r}")
+    return degrees
+
+
+def check_branch(branch):
+    """``branch`` as the float 1.0 or -1.0: it must be the integer 1 or -1 (not a bool)."""
+    if type(branch) is bool or not isinstance(branch, (int, np.integer)):
+        raise InputTypeError(f"branch must be the integer 1 or -1, got {branch!r}")
+    if branch not in (1, -1):
+        raise ValueError(f"branch must be 1 or -1, got {branch!r}")
+    return float(branch)
+
+
+def check_tol(tol):
+    """``tol`` as a float: it must be a finite positive real number (InputTypeError for a
+    non-number or a bool, ValueError for NaN, infinity, zero or a negative value)."""
+    if type(tol) is float and 0.0 < tol < math.inf:      # the common case, at once
+        return tol
+    if type(tol) is bool or type(tol) is np.bool_ or not isinstance(tol, _REAL_SCALARS):
+        raise InputTypeError(f"tol must be a real number, got {tol!r}")
+    try:
+        value = float(tol)
+    except OverflowError:
+        value = math.inf
+    if not 0.0 < value < math.inf:
+        raise ValueError(f"tol must be finite and positive (the largest accepted "
+                         f"max |R^T R - I|), got {tol!r}")
+    return value
+
+
 def at_index(S, flat_index):
     """" at index (i, j, ...)" of sample `flat_index` in a batch of shape `S` (for error
     messages), or "" for a single sample."""
@@ -163,6 +200,7 @@ def angles(*values, degrees=False):
     ValueError
         If an angle is not finite or beyond float64, naming the first offender.
     """
+    check_degrees(degrees)
     if all(type(v) in SCALAR_TYPES for v in values):
         if not finite_scalars(values, "angles"):
             bad = next(v for v in values if not math.isfinite(v))
@@ -226,6 +264,7 @@ def matrix_from_angles(entries, *values, degrees=False, given=()):
 def to_output_angles(values, shape, degrees):
     """Angles out (a tuple for one rotation, an S+(n,) array for a batch): normalise -0.0
     to 0.0 and convert to degrees on request."""
+    check_degrees(degrees)
     if shape is None:
         if degrees:
             values = [math.degrees(v) for v in values]

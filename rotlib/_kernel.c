@@ -47,7 +47,7 @@ half_angle_coefficients(double half, double *a, double *b, double *c)
     double sh = sin(half), ch = cos(half), s2 = 2.0 * sh;
     *a = s2 * ch;
     *b = s2 * sh;
-    *c = 1.0 - *b;
+    *c = (ch - sh) * (ch + sh);
 }
 
 /* axis_angle_entries */

@@ -10,7 +10,7 @@ same operations in the same order, so all three give the same bits.
 
 The angle enters through sin and cos of θ/2 (their argument reduction is exact for any
 finite angle): s_θ = 2 s c, v_θ = 2 s² (no cancellation for small θ, where 1 - c_θ would
-lose its digits) and c_θ = 1 - v_θ (so that R k = k to rounding: r_kk = c_θ + v_θ = 1). Vectors are divided by their largest component
+lose its digits) and c_θ = (c - s)(c + s) (accurate near θ = π/2, where 1 - v_θ is not). Vectors are divided by their largest component
 before they are squared, so no finite input overflows or loses digits to underflow.
 """
 import numpy as np
@@ -33,8 +33,7 @@ def half_angle_coefficients(m, half):
     """(s_θ, v_θ = 1 - c_θ, c_θ) from the half angle θ/2."""
     sh, ch = m.sin(half), m.cos(half)
     s2 = 2.0 * sh
-    v = s2 * sh
-    return s2 * ch, v, 1.0 - v
+    return s2 * ch, s2 * sh, (ch - sh) * (ch + sh)
 
 
 def axis_angle_entries(m, x, y, z, theta):

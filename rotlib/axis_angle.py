@@ -15,8 +15,8 @@ import sys
 
 import numpy as np
 
-from ._backend import (SCALAR, SCALAR_TYPES, angles, at_index, finite_scalars, is_scalar,
-                       real_array)
+from ._backend import (SCALAR, SCALAR_TYPES, angles, at_index, check_degrees, finite_scalars,
+                       is_scalar, real_array)
 from ._rodrigues import axis_angle_entries, batch
 from .so3 import DEFAULT_TOL, apply_to_rotations
 from .quaternion import shepperd_row
@@ -85,6 +85,7 @@ def axis_angle_to_matrix(k, theta, degrees=False):
     True
     """
     axis = _axis_components(k)
+    check_degrees(degrees)
     if is_scalar(theta):               # only theta is converted: the axis is no angle
         if not finite_scalars((theta,), "angles"):
             raise ValueError(f"angle must be finite, got {theta}")
@@ -167,6 +168,7 @@ def matrix_to_axis_angle(R, degrees=False, tol=DEFAULT_TOL):
     >>> rl.matrix_to_axis_angle(np.eye(3))
     (array([0., 0., 1.]), np.float64(0.0))
     """
+    check_degrees(degrees)
     values, shape = apply_to_rotations(R, _axis_angle, tol)
     if shape is None:
         kx, ky, kz, theta = values

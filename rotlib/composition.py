@@ -7,6 +7,7 @@ from collections import deque
 
 import numpy as np
 
+from ._backend import check_degrees
 from .basic import BASIC
 
 FRAMES = ("current", "fixed")
@@ -91,6 +92,7 @@ def compose(steps, degrees=False):
     >>> np.allclose(R, rl.rotx(60, True) @ rl.roty(30, True) @ rl.rotz(90, True))
     True
     """
+    check_degrees(degrees)
     R = np.eye(3)
     for axis, angle in product_order(steps):
         R = R @ BASIC[axis](angle, degrees=degrees)

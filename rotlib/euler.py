@@ -7,14 +7,9 @@ R_{z,φ} is removed, and θ and ψ are read from R_{z,-φ} R = R_{y,θ} R_{z,ψ}
 θ = Atan2(r33, ±hypot(r13, r23)), φ = Atan2(±r13, ±r23).
 """
 
-from ._backend import matrix_from_angles, to_output_angles
+from ._backend import check_branch, check_degrees, matrix_from_angles, to_output_angles
 from .singularity import first_angle
 from .so3 import DEFAULT_TOL, apply_to_rotations
-
-
-def _check_branch(branch):
-    if branch not in (1, -1):
-        raise ValueError(f"branch must be 1 or -1, got {branch!r}")
 
 
 def _zyz_entries(m, f, t, p):
@@ -93,7 +88,7 @@ def matrix_to_zyz(R, branch=1, degrees=False, tol=DEFAULT_TOL):
     >>> np.round(rl.matrix_to_zyz(rl.rotz(0.7)), 12)           # singular: phi = 0
     array([0. , 0. , 0.7])
     """
-    _check_branch(branch)
-    b = float(branch)
+    b = check_branch(branch)
+    check_degrees(degrees)
     angles_, shape = apply_to_rotations(R, lambda r, m: _zyz(r, b, m), tol)
     return to_output_angles(angles_, shape, degrees)

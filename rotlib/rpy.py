@@ -8,8 +8,7 @@ the rotation about x "roll" and about z "yaw"; this text does the opposite. scip
 Inverse, accurate everywhere: φ from the first column (c_φ c_θ, s_φ c_θ, -s_θ), then θ and ψ
 from R_{z,-φ} R = R_{y,θ} R_{x,ψ}, whose second row is (0, c_ψ, -s_ψ) whatever θ is.
 """
-from ._backend import matrix_from_angles, to_output_angles
-from .euler import _check_branch
+from ._backend import check_branch, check_degrees, matrix_from_angles, to_output_angles
 from .singularity import first_angle
 from .so3 import DEFAULT_TOL, apply_to_rotations
 
@@ -87,7 +86,7 @@ def matrix_to_rpy(R, branch=1, degrees=False, tol=DEFAULT_TOL):
     >>> np.round(rl.matrix_to_rpy(rl.roty(np.pi / 2)), 8)     # singular: phi = 0
     array([0.        , 1.57079633, 0.        ])
     """
-    _check_branch(branch)
-    b = float(branch)
+    b = check_branch(branch)
+    check_degrees(degrees)
     angles_, shape = apply_to_rotations(R, lambda r, m: _rpy(r, b, m), tol)
     return to_output_angles(angles_, shape, degrees)

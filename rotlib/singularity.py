@@ -5,7 +5,10 @@ at s_θ = 0 the first and last rotations share an axis and only φ ± ψ is dete
 RPY: the first column of R_{z,φ} R_{y,θ} R_{x,ψ} is (c_φ c_θ, s_φ c_θ, -s_θ), so
 hypot(r11, r21) = |c_θ|; at c_θ = 0 only φ ∓ ψ is determined.
 """
-from .so3 import DEFAULT_TOL, apply_to_rotations
+import numpy as np
+
+from ._backend import InputTypeError
+from .so3 import DEFAULT_TOL, NotARotationError, apply_to_rotations
 
 #: "Singular" means zero to rounding: at or below this margin the text's convention phi = 0
 #: applies; above it the general formulas do (and stay accurate).
@@ -74,18 +77,57 @@ def rpy_singular_margin(R, tol=DEFAULT_TOL):
     return singular_margin(R, "rpy", tol)
 
 
-def near_gimbal_lock(R, convention="zyz", tol=1e-6):
-    """Per sample: is ``R`` within ``tol`` of an Euler (ZYZ) or RPY singularity?
+def near_gimbal_lock(R, convention="zyz", margin=None, tol=None):
+    """Per sample: is ``R`` within ``margin`` of an Euler (ZYZ) or RPY singularity?
 
     A looser indicator than the library's own singular test (:data:`SINGULAR_TOL`), for lessons
     and feedback: near it, small changes of R move φ and ψ a lot.
+
+    Parameters
+    ----------
+    R : array_like, shape S+(3, 3)
+        Rotation matrix or matrices (validated).
+    convention : {"zyz", "rpy"}
+    margin : float, default 1e-6
+        The distance from the singular set, in |sin θ| (ZYZ) or |cos θ| (RPY).
+    tol : float, default 1e-9
+        Orthonormality tolerance of the input check, as everywhere in rotlib. Given alone
+        it is refused: it used to be the margin.
+
+    Returns
+    -------
+    bool or ndarray of bool, shape S
 
     Examples
     --------
     >>> import rotlib as rl
     >>> bool(rl.near_gimbal_lock(rl.zyz_to_matrix(0.3, 1e-9, 0.2)))
     True
-    >>> bool(rl.near_gimbal_lock(rl.rpy_to_matrix(0.3, 0.2, 0.1), "rpy"))
+    >>> bool(rl.near_gimbal_lock(rl.rpy_to_matrix(0.3, 0.2, 0.1), "rpy", margin=0.5))
     False
     """
-    return singular_margin(R, convention) <= tol
+    if tol is not None and margin is None:
+        raise InputTypeError("near_gimbal_lock: tol is the orthonormality tolerance of R, as "
+                        "everywhere in rotlib; the distance from gimbal lock is margin. "
+                        f"Pass margin=... (and tol={tol!r} only if R needs it)")
+    margin = _DEFAULT_MARGIN if margin is None else check_margin(margin)
+    tol = DEFAULT_TOL if tol is None else tol
+    try:
+        return singular_margin(R, convention, tol) <= margin
+    except NotARotationError as exc:                   # the hint names tol: margin too
+        message = str(exc).replace("pass tol=", f"pass margin={margin!r}, tol=")
+        raise NotARotationError(message) from None
+
+
+#: the default of :func:`near_gimbal_lock`'s margin
+_DEFAULT_MARGIN = 1e-6
+
+
+def check_margin(margin):
+    """``margin`` as a float: a real number in [0, 1] (|sin θ| and |cos θ| are)."""
+    if type(margin) is bool or not isinstance(margin, (int, float, np.integer, np.floating)):
+        raise InputTypeError(f"margin must be a real number, got {margin!r}")
+    if not 0.0 <= margin <= 1.0:
+        raise ValueError(f"margin must be in [0, 1] (a distance in |sin θ| or |cos θ|), "
+                         f"got {margin!r}")
+    return float(margin)

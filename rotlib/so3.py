@@ -9,8 +9,8 @@ import math
 import numpy as np
 
 from . import _compiled as compiled
-from ._backend import (SCALAR, VECTOR, InputTypeError, at_index, chunks, precision_hint,
-                       real_array)
+from ._backend import (SCALAR, VECTOR, InputTypeError, at_index, check_tol, chunks,
+                       precision_hint, real_array)
 
 #: Default tolerance on ``max |R^T R - I|``: loose enough for matrices a notebook computes
 #: (products carry ~1e-16 noise per entry), tight enough to reject rounded hand-typed ones.
@@ -96,7 +96,10 @@ def apply_to_rotations(R, kernel, tol=DEFAULT_TOL):
     ------
     NotARotationError
         Naming the failing property, its size and (in a batch) the first offending index.
+    InputTypeError, ValueError
+        For a ``tol`` that is not a finite positive real number.
     """
+    tol = check_tol(tol)
     R, dtype = _as_float_array(R)
     if R.shape == (3, 3):
         r = R.ravel().tolist()
@@ -184,6 +187,7 @@ def is_rotation(R, tol=DEFAULT_TOL):
     >>> rl.is_rotation([rl.rotx(1.0), 2 * rl.rotx(1.0)]).tolist()
     [True, False]
     """
+    tol = check_tol(tol)
     if type(R) is np.ndarray and R.shape == (3, 3) and R.dtype == np.float64:
         return _is_one_rotation(R, tol)                # the common case, in about 2 us
     masked = None

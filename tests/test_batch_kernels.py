@@ -91,7 +91,7 @@ def test_zero_rotation_vectors_in_a_batch_are_the_identity():
     got = rl.rotvec_to_matrix(w)
     np.testing.assert_array_equal(got[0], np.eye(3))
     np.testing.assert_allclose(got[1], np.eye(3), rtol=0, atol=1e-199)
-    np.testing.assert_allclose(got[2], rl.roty(0.3), rtol=0, atol=1e-16)
+    np.testing.assert_allclose(got[2], rl.roty(0.3), rtol=0, atol=1.2e-16)   # an ulp
 
 
 def test_threads_computing_batches_at_once_get_their_own_answers():

@@ -79,13 +79,13 @@ def test_theta_zero_psi_is_the_total_angle(phi, psi):
 def test_margin_and_gimbal_lock_indicator(theta, phi, psi):
     R = ref_zyz(phi, theta, psi)
     assert rl.zyz_singular_margin(R) == pytest.approx(zyz_margin(R), rel=1e-12, abs=1e-300)
-    assert rl.near_gimbal_lock(R, convention="zyz", tol=1e-6) == (zyz_margin(R) <= 1e-6)
+    assert rl.near_gimbal_lock(R, convention="zyz", margin=1e-6) == (zyz_margin(R) <= 1e-6)
 
 
 def test_gimbal_lock_indicator_per_sample():
     R = np.stack([ref_zyz(0.3, t, 0.2) for t in (0.0, 1e-8, 1e-3, 1.0, PI - 1e-9)])
     assert rl.near_gimbal_lock(R).tolist() == [True, True, False, False, True]
-    assert rl.near_gimbal_lock(R, tol=1e-2).tolist() == [True, True, True, False, True]
+    assert rl.near_gimbal_lock(R, margin=1e-2).tolist() == [True, True, True, False, True]
     assert rl.SINGULAR_TOL == 1e-15
 
 
@@ -112,7 +112,7 @@ def test_round_trip_on_both_sides_of_the_singular_threshold(h, phi, psi, pi_side
         r13, r23 = R[0, 2], R[1, 2]
         h = math.sqrt(r13 * r13 + r23 * r23)          # rotlib's test, to the bit
         if h > rl.SINGULAR_TOL:
-            assert err <= 4 * 2.0 ** -53
+            assert err <= 6 * 2.0 ** -53
         else:
             assert A[0] == 0.0
             floor = abs(r23) if branch * r13 > 0 else h

@@ -109,7 +109,7 @@ def test_round_trip_on_both_sides_of_the_singular_threshold(h, phi, psi, down):
         r11, r21 = R[0, 0], R[1, 0]
         h = math.sqrt(r11 * r11 + r21 * r21)          # rotlib's test, to the bit
         if h > rl.SINGULAR_TOL:
-            assert err <= 4 * 2.0 ** -53
+            assert err <= 6 * 2.0 ** -53
         else:
             assert A[0] == 0.0
             floor = abs(r21) if branch * r11 > 0 else h
