@@ -225,17 +225,17 @@ def angles(*values, degrees=False):
     return VECTOR, arrays[0].shape, arrays
 
 
-#: Batches are processed in chunks of at least this many samples so that every temporary
-#: stays in cache (about 3x faster than whole-batch passes for 10^6 rotations) ...
+#: Batches are processed in chunks of this many samples, so that every temporary stays in
+#: cache (about 3x faster than whole-batch passes for 10^6 rotations) and, being small, is
+#: reused by the allocator rather than left resident after the call (chunks that grew with
+#: the batch kept ~240 MB resident after nearest_rotation of 10^7 matrices).
 CHUNK = 8192
-#: ... and in at most this many chunks (fewer numpy calls for huge batches).
-MAX_CHUNKS = 32
 
 
 def chunks(n):
-    """Slices covering ``range(n)`` in chunks (at least one slice, maybe empty)."""
-    size = max(CHUNK, -(-n // MAX_CHUNKS))
-    return [slice(start, start + size) for start in range(0, max(n, 1), size)]
+    """Slices covering ``range(n)`` in chunks of :data:`CHUNK` (at least one slice, maybe
+    empty)."""
+    return [slice(start, start + CHUNK) for start in range(0, max(n, 1), CHUNK)]
 
 
 def matrix_from_angles(entries, *values, degrees=False, given=()):

@@ -58,9 +58,9 @@ axis_angle_one(const double *k, double theta, double *r)
     if (scale == 0.0)
         return 0;
     double x = k[0] / scale, y = k[1] / scale, z = k[2] / scale;
-    double n = sqrt(x * x + y * y + z * z), a, b, c;
+    double n = 1.0 / sqrt(x * x + y * y + z * z), a, b, c;
     half_angle_coefficients(0.5 * theta, &a, &b, &c);
-    rotation_entries(x / n, y / n, z / n, a, b, c, r);
+    rotation_entries(x * n, y * n, z * n, a, b, c, r);
     return 1;
 }
 
@@ -72,9 +72,9 @@ rotvec_one(const double *w, double *r)
     if (!(scale > 0.0))
         scale = 1.0;
     double x = w[0] / scale, y = w[1] / scale, z = w[2] / scale;
-    double n = sqrt(x * x + y * y + z * z), n1 = n > 0.0 ? n : 1.0, a, b, c;
+    double n = sqrt(x * x + y * y + z * z), n1 = 1.0 / (n > 0.0 ? n : 1.0), a, b, c;
     half_angle_coefficients(n * (0.5 * scale), &a, &b, &c);
-    rotation_entries(x / n1, y / n1, z / n1, a, b, c, r);
+    rotation_entries(x * n1, y * n1, z * n1, a, b, c, r);
 }
 
 /* quaternion_entries */

@@ -39,10 +39,10 @@ def half_angle_coefficients(m, half):
 def axis_angle_entries(m, x, y, z, theta):
     """R_{k,θ} for any non-zero axis k = (x, y, z)."""
     scale = m.max(m.abs(x), m.abs(y), m.abs(z))
-    x, y, z = x / scale, y / scale, z / scale
-    n = m.sqrt(x * x + y * y + z * z)
+    x, y, z = x / scale, y / scale, z / scale         # a subnormal scale has no reciprocal
+    n = 1.0 / m.sqrt(x * x + y * y + z * z)
     a, b, c = half_angle_coefficients(m, 0.5 * theta)
-    return rotation_entries(x / n, y / n, z / n, a, b, c)
+    return rotation_entries(x * n, y * n, z * n, a, b, c)
 
 
 def rotvec_entries(m, x, y, z):
@@ -51,9 +51,9 @@ def rotvec_entries(m, x, y, z):
     scale = m.where(scale > 0.0, scale, 1.0)          # w = 0: the identity, below
     x, y, z = x / scale, y / scale, z / scale
     n = m.sqrt(x * x + y * y + z * z)                 # |w| = n scale, never overflowing
-    n1 = m.where(n > 0.0, n, 1.0)
+    n1 = 1.0 / m.where(n > 0.0, n, 1.0)
     a, b, c = half_angle_coefficients(m, n * (0.5 * scale))
-    return rotation_entries(x / n1, y / n1, z / n1, a, b, c)
+    return rotation_entries(x * n1, y * n1, z * n1, a, b, c)
 
 
 def quaternion_entries(m, w, x, y, z):
