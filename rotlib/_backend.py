@@ -1,7 +1,7 @@
 """One formula, two evaluators: Python floats for a single rotation, numpy arrays for a batch.
 
 Each conversion in rotlib is written once, as a function of scalar-like entries and a namespace
-``m`` that supplies ``atan2, hypot, sqrt, cos, sin, where, abs``. For one rotation ``m`` is
+``m`` that supplies ``atan2, sqrt, cos, sin, where, abs, max``. For one rotation ``m`` is
 :data:`SCALAR` (the ``math`` module: about a microsecond per call, no array overhead); for a
 batch it is :data:`VECTOR` (numpy ufuncs over the whole batch at once, no Python loop).
 
@@ -9,19 +9,17 @@ Every number that enters rotlib (angles, axes, matrices) goes through :func:`rea
 the scalar fast paths beside it, so one set of rules decides what is a real number.
 """
 import math
-import sys
-import threading
 from types import SimpleNamespace
 
 import numpy as np
 
 # extent(x): (smallest, largest) value, for range checks without temporary arrays
 SCALAR = SimpleNamespace(
-    atan2=math.atan2, hypot=math.hypot, sqrt=math.sqrt, cos=math.cos, sin=math.sin,
+    atan2=math.atan2, sqrt=math.sqrt, cos=math.cos, sin=math.sin,
     abs=abs, max=max, extent=lambda x: (x, x), where=lambda cond, a, b: a if cond else b,
 )
 VECTOR = SimpleNamespace(
-    atan2=np.arctan2, hypot=np.hypot, sqrt=np.sqrt, cos=np.cos, sin=np.sin,
+    atan2=np.arctan2, sqrt=np.sqrt, cos=np.cos, sin=np.sin,
     abs=np.abs, max=lambda *a: np.maximum.reduce(a), where=np.where,
     extent=lambda x: (x.min(), x.max()) if x.size else (1.0, 1.0),
 )
@@ -133,6 +131,43 @@ def _has_bool(nested):
     return False
 
 
+_REAL_SCALARS = (int, float, np.integer, np.floating)
+
+
+def check_degrees(degrees):
+    """``degrees`` itself if it is True or False; InputTypeError for anything else (a
+    string such as 'yes' is truthy, and 1 or 0 would pass for a flag by accident)."""
+    if type(degrees) is not bool and type(degrees) is not np.bool_:
+        raise InputTypeError(f"degrees must be True or False, got {degrees!r}")
+    return degrees
+
+
+def check_branch(branch):
+    """``branch`` as the float 1.0 or -1.0: it must be the integer 1 or -1 (not a bool)."""
+    if type(branch) is bool or not isinstance(branch, (int, np.integer)):
+        raise InputTypeError(f"branch must be the integer 1 or -1, got {branch!r}")
+    if branch not in (1, -1):
+        raise ValueError(f"branch must be 1 or -1, got {branch!r}")
+    return float(branch)
+
+
+def check_tol(tol):
+    """``tol`` as a float: it must be a finite positive real number (InputTypeError for a
+    non-number or a bool, ValueError for NaN, infinity, zero or a negative value)."""
+    if type(tol) is float and 0.0 < tol < math.inf:      # the common case, at once
+        return tol
+    if type(tol) is bool or type(tol) is np.bool_ or not isinstance(tol, _REAL_SCALARS):
+        raise InputTypeError(f"tol must be a real number, got {tol!r}")
+    try:
+        value = float(tol)
+    except OverflowError:
+        value = math.inf
+    if not 0.0 < value < math.inf:
+        raise ValueError(f"tol must be finite and positive (the largest accepted "
+                         f"max |R^T R - I|), got {tol!r}")
+    return value
+
+
 def at_index(S, flat_index):
     """" at index (i, j, ...)" of sample `flat_index` in a batch of shape `S` (for error
     messages), or "" for a single sample."""
@@ -165,6 +200,7 @@ def angles(*values, degrees=False):
     ValueError
         If an angle is not finite or beyond float64, naming the first offender.
     """
+    check_degrees(degrees)
     if all(type(v) in SCALAR_TYPES for v in values):
         if not finite_scalars(values, "angles"):
             bad = next(v for v in values if not math.isfinite(v))
@@ -189,49 +225,17 @@ def angles(*values, degrees=False):
     return VECTOR, arrays[0].shape, arrays
 
 
-#: Batches are processed in chunks of at least this many samples so that every temporary
-#: stays in cache (about 3x faster than whole-batch passes for 10^6 rotations) ...
+#: Batches are processed in chunks of this many samples, so that every temporary stays in
+#: cache (about 3x faster than whole-batch passes for 10^6 rotations) and, being small, is
+#: reused by the allocator rather than left resident after the call (chunks that grew with
+#: the batch kept ~240 MB resident after nearest_rotation of 10^7 matrices).
 CHUNK = 8192
-#: ... and in at most this many chunks (fewer numpy calls for huge batches).
-MAX_CHUNKS = 32
-#: While a batch is computed beside other Python threads, the interpreter's switch interval
-#: is at most this (seconds; Python's default is 0.005). See :func:`chunks`.
-SWITCH_INTERVAL = 1e-5
-_switch = {"depth": 0, "saved": None}
-_switch_lock = threading.Lock()
 
 
 def chunks(n):
-    """Slices covering ``range(n)`` in chunks (at least one slice, maybe empty).
-
-    Each numpy call on more than 500 elements releases the GIL, and taking it back from a
-    busy Python thread (a widget callback, a progress bar, a watchdog) waits for that
-    thread's switch interval, 5 ms by default: a batch of a few dozen numpy calls per chunk
-    would then run up to 100x slower. So while the slices are iterated and other threads
-    exist, the switch interval is lowered to :data:`SWITCH_INTERVAL` (and restored when the
-    last such batch in the process ends), which bounds each hand-back to ~10 us.
-    """
-    size = max(CHUNK, -(-n // MAX_CHUNKS))
-    parts = [slice(start, start + size) for start in range(0, max(n, 1), size)]
-    if n <= 500 or threading.active_count() == 1:
-        return parts
-    return _responsive(parts)
-
-
-def _responsive(parts):
-    with _switch_lock:
-        if _switch["depth"] == 0:
-            _switch["saved"] = sys.getswitchinterval()
-            sys.setswitchinterval(min(_switch["saved"], SWITCH_INTERVAL))
-        _switch["depth"] += 1
-    try:
-        yield from parts
-    finally:
-        with _switch_lock:
-            _switch["depth"] -= 1
-            # restored unless someone set another interval meanwhile (theirs stays)
-            if _switch["depth"] == 0 and sys.getswitchinterval() <= SWITCH_INTERVAL:
-                sys.setswitchinterval(_switch["saved"])
+    """Slices covering ``range(n)`` in chunks of :data:`CHUNK` (at least one slice, maybe
+    empty)."""
+    return [slice(start, start + CHUNK) for start in range(0, max(n, 1), CHUNK)]
 
 
 def matrix_from_angles(entries, *values, degrees=False, given=()):
@@ -260,6 +264,7 @@ def matrix_from_angles(entries, *values, degrees=False, given=()):
 def to_output_angles(values, shape, degrees):
     """Angles out (a tuple for one rotation, an S+(n,) array for a batch): normalise -0.0
     to 0.0 and convert to degrees on request."""
+    check_degrees(degrees)
     if shape is None:
         if degrees:
             values = [math.degrees(v) for v in values]
