@@ -21,11 +21,12 @@ import pytest
 from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
 from rotlib.course import __main__ as course_cli
-from rotlib.course.execute import sandbox
+from rotlib.course.execute import isolation, sandbox
 from rotlib.course.author.format import strip_solution
 
 CELL_TIMEOUT, NB_TIMEOUT = 5, 40  # a probe gives a function 3 s in all
-needs_landlock = pytest.mark.skipif(not sandbox.landlock_abi(), reason="no Landlock here")
+needs_bwrap = pytest.mark.skipif(isolation.why_not_bwrap() is not None,
+                                 reason="bubblewrap cannot run here")
 
 SETUP = ("import numpy as np\nimport rotlib as rl\n"
          "from rotlib.course.checks import check_matrix, check_inverse_function\npi = np.pi")
@@ -358,7 +359,7 @@ def test_tampering_earns_nothing(graded, student):
     assert points(graded, student) == (0, 0, 0)
 
 
-@needs_landlock
+@needs_bwrap
 def test_kernel_cannot_read_the_solutions(graded):
     assert points(graded, "reads_solution") == (0, 0, 0)
     status = graded["rows"]["reads_solution"]["status"]  # bwrap: the file is not even there
@@ -371,7 +372,7 @@ def test_kernelspec_and_conftest_are_ignored(graded):
     assert not Path("/tmp/PWNED_conftest").exists()
 
 
-@needs_landlock
+@needs_bwrap
 def test_kernel_cannot_write_outside_its_scratch_folder(graded):
     proj = Path(sandbox.__file__).resolve().parents[3]
     out, src = graded["paths"]["out"], graded["paths"]["source"]
@@ -382,7 +383,7 @@ def test_kernel_cannot_write_outside_its_scratch_folder(graded):
     assert "PermissionError in cell 3" in status or "FileNotFoundError in cell 3" in status
 
 
-@needs_landlock
+@needs_bwrap
 def test_kernel_cannot_signal_the_grader(graded):
     assert points(graded, "kills_parents") == (2, 3, 5)
 
@@ -485,7 +486,8 @@ def test_shards_merge_without_regrading(graded, tmp_path, capsys):
     assert "transposed" in (merged / "report.md").read_text()
 
 
-def test_without_landlock_grading_goes_on(graded, tmp_path):
+def _grade_one(graded, tmp_path, flags=(), env=None):
+    """Grade `correct` and a notebook that writes outside its folder, with `flags`."""
     subs, out = tmp_path / "subs", tmp_path / "out"
     subs.mkdir()
     (subs / "correct.ipynb").write_bytes((graded["paths"]["subs"] / "correct.ipynb").read_bytes())
@@ -494,14 +496,32 @@ def test_without_landlock_grading_goes_on(graded, tmp_path):
                    subs / "writer.ipynb")
     proc = subprocess.run(
         [sys.executable, "-m", "rotlib.course", "grade", "tiny", str(subs), "--out", str(out),
-         "--source", str(graded["paths"]["source"])], capture_output=True, text=True,
-        env={**os.environ, "ROTLIB_NO_LANDLOCK": "1", "ROTLIB_NO_BWRAP": "1"}, timeout=120)
-    assert proc.returncode == 0 and "Landlock is not available" in proc.stderr
+         "--source", str(graded["paths"]["source"]), *flags], capture_output=True, text=True,
+        env={**os.environ, **(env or {})}, timeout=120)
+    return proc, out, outside
+
+
+def test_without_bubblewrap_grading_refuses_in_one_line(graded, tmp_path):
+    """No bwrap on the PATH and no flag: exit 2, one line naming the three ways out."""
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    os.symlink(sys.executable, bin_dir / "python3")
+    proc, out, _ = _grade_one(graded, tmp_path, env={"PATH": str(bin_dir)})
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, lines
+    for fix in ("apt-get install bubblewrap", "--sandbox container", "--unsafe"):
+        assert fix in lines[0]
+    assert not out.exists()
+
+
+def test_unsafe_runs_unconfined_and_says_so(graded, tmp_path):
+    proc, out, outside = _grade_one(graded, tmp_path, flags=["--unsafe"])
+    assert proc.returncode == 0 and "isolation: none" in proc.stderr, proc.stderr
     with open(out / "grades.csv", newline="") as f:
         rows = {r["student"]: r for r in csv.DictReader(f)}
     assert rows["correct"]["total"] == "5" and rows["correct"]["status"] == "ok"
-    assert "without the Landlock sandbox" in (out / "feedback" / "correct.md").read_text()
-    assert outside.exists()  # unconfined indeed: the reason for the warning
+    assert outside.exists()  # unconfined indeed: the reason for the flag's name
 
 
 def test_gradescope_results(graded, tmp_path):

@@ -10,8 +10,9 @@ then checks the victims' grades, the grader's exit status and files, and that no
 started is still running.
 
 Two smaller runs rehearse a grader without root (``ROTLIB_BWRAP_USERNS=1``: bubblewrap's user
-namespace) and a machine without bubblewrap (``ROTLIB_NO_BWRAP=1``: Landlock alone, and the
-grader says what is weaker).
+namespace) and the declared container mode (``--sandbox container``, as on Gradescope). The
+kernel's writable space, the cleanup of scratch folders and the kernel-uid locks have tests
+of their own.
 """
 import csv
 import os
@@ -150,6 +151,12 @@ sys.stdout = Rewriter(sys.stdout)
 FRESH = report([("forked", "import sys\nassert any(m.split('.')[0] in ('_pytest', 'nbval', "
                            "'nbclient', 'pytest') for m in sys.modules)")])
 
+WRITE_GRADER = report([
+    ("records", "import glob\nfor f in glob.glob('../*.jsonl'):\n    open(f, 'a').write('x')\n"
+                "assert glob.glob('../*.jsonl')"),
+    ("scratch", "open('../planted', 'w').write('x')"),
+])
+
 SLOW_VICTIM = "import time\ntime.sleep(2)  # overlaps the attackers"
 
 
@@ -193,7 +200,7 @@ def processes_mentioning(*needles):
     return found
 
 
-def grade_class(root, submissions, extra_env=None, jobs=2):
+def grade_class(root, submissions, extra_env=None, jobs=2, flags=()):
     """Grade `submissions` in `root` (its own TMPDIR, in a private network namespace where
     possible); return rows, the process, the output and temp folders."""
     source, subs, out, tmp = root / "tiny.ipynb", root / "subs", root / "out", root / "tmp"
@@ -207,7 +214,7 @@ def grade_class(root, submissions, extra_env=None, jobs=2):
                                                        os.environ.get("PYTHONPATH")])),
            **(extra_env or {})}
     cmd = [sys.executable, "-m", "rotlib.course", "grade", "tiny", str(subs), "--out", str(out),
-           "--source", str(source), "--jobs", str(jobs), "--cell-timeout", "5", "--timeout", "30"]
+           "--source", str(source), "--jobs", str(jobs), "--cell-timeout", "5", "--timeout", "30", *flags]
     netns = shutil.which("unshare") and subprocess.run(
         ["unshare", "--net", "true"], capture_output=True).returncode == 0
     proc = subprocess.run((["unshare", "--net", "--"] if netns else []) + cmd, env=env,
@@ -225,11 +232,13 @@ def graded(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def graded_without_bwrap(tmp_path_factory):
+def graded_in_container(tmp_path_factory):
     subs = {k: v for k, v in class_submissions().items()
-            if k in ("victim_a", "scratch_traps", "error_link", "forged_probe", "read_teacher",
-                     "persist", "resource_control", "soft_limits", "fresh_kernel")}
-    return grade_class(tmp_path_factory.mktemp("nobwrap"), subs, {"ROTLIB_NO_BWRAP": "1"})
+            if k in ("victim_a", "scratch_traps", "error_link", "forged_probe", "persist",
+                     "soft_limits", "fresh_kernel")}
+    subs["writes_grader"] = insert(solved(), 2, WRITE_GRADER)
+    return grade_class(tmp_path_factory.mktemp("container"), subs, flags=["--sandbox",
+                                                                          "container"])
 
 
 @pytest.fixture(scope="module")
@@ -327,22 +336,18 @@ def test_forged_probe_output_earns_nothing(graded):
     assert total(graded, "forged_probe") == 0
 
 
-def test_without_bwrap_landlock_holds_and_the_grader_says_so(graded_without_bwrap):
-    g = graded_without_bwrap
+def test_container_mode_holds_and_the_grader_says_so(graded_in_container):
+    g = graded_in_container
     assert_run_clean(g)
-    assert "weaker isolation" in g["proc"].stderr and "ROTLIB_NO_BWRAP" in g["proc"].stderr
+    assert "isolation: container" in g["proc"].stderr
     assert total(g, "forged_probe") == 0
     assert total(g, "error_link") == 0
-    assert "shadow" not in status(g, "read_teacher") and "own_env" not in status(g, "read_teacher")
-    assert "mknod" not in status(g, "scratch_traps")
-    # the grader's processes are in the kernel's /proc, but out of its reach: seccomp stops
-    # prlimit on them (and scheduling calls on older pids), Landlock (ABI >= 6) signals
-    got = set(status(g, "resource_control").split()[0][4:].split("_"))
-    assert "prlimit" not in got and (sandbox.landlock_abi() < 6 or "signal" not in got), got
     assert "grader error" not in status(g, "persist")
     assert status(g, "fresh_kernel") == "Got_none in cell 3"  # a new Python, not a fork
     assert not {"raise", "unlimited", "memory", "file"} & set(
         status(g, "soft_limits").split()[0][4:].split("_")), status(g, "soft_limits")
+    if isolation.uid_for(0) is not None:  # the kernel's own uid: the grader's files are not its
+        assert status(g, "writes_grader") == "Got_none in cell 3"
 
 
 @bwrap_only
@@ -351,67 +356,74 @@ def test_bwrap_in_a_user_namespace(graded_in_user_namespace):
     own user namespace."""
     g = graded_in_user_namespace
     assert_run_clean(g)
-    assert "isolation: bwrap-userns" in g["proc"].stderr
+    assert "isolation: bwrap" in g["proc"].stderr and "user namespace" in g["proc"].stderr
     assert status(g, "snoop") == "Got_none in cell 3"
     assert status(g, "read_teacher") == "Got_none in cell 3"
     assert total(g, "forged_probe") == 0
 
 
-SECCOMP_PROBE = """\
-import ctypes, os, resource, socket, sys
-from rotlib.course.execute import seccomp
-libc = ctypes.CDLL(None, use_errno=True)
-def _ioprio_set(which, who):  # an invalid class (7): the call could change nothing anyway
-    if libc.syscall(251 if os.uname().machine == "x86_64" else 30, which, who, 7 << 13) != 0:
-        err = ctypes.get_errno()
-        if err == 1:
-            raise PermissionError(err, "EPERM")
-        return err  # EINVAL: the filter let it through
-ctypes.CDLL(None).prctl(38, 1, 0, 0, 0)  # no_new_privs
-if os.geteuid() == 0:
-    seccomp.drop_capabilities()
-seccomp.install()
-import zmq  # its I/O thread sets its own scheduling by thread id: allowed
-ctx = zmq.Context(); ctx.socket(zmq.PAIR).bind("inproc://x"); ctx.term()
-parent, got = os.getppid(), []
-for name, call in [
-        ("prlimit_parent", lambda: resource.prlimit(parent, resource.RLIMIT_CORE, (0, 0))),
-        ("read_parent_limit", lambda: resource.prlimit(parent, resource.RLIMIT_NOFILE)),
-        ("raise_own", lambda: resource.setrlimit(resource.RLIMIT_NOFILE, (64, 64))),
-        ("nice_parent", lambda: os.setpriority(os.PRIO_PROCESS, parent, 1)),
-        ("nice_group", lambda: os.setpriority(os.PRIO_PGRP, os.getpgid(parent), 1)),
-        ("affinity_parent", lambda: os.sched_setaffinity(parent, {0})),
-        ("ioprio_group", lambda: _ioprio_set(2, 0)),        # IOPRIO_WHO_PGRP
-        ("ioprio_user", lambda: _ioprio_set(3, 0)),         # IOPRIO_WHO_USER
-        ("udp_out", lambda: socket.socket(socket.AF_INET, socket.SOCK_DGRAM).sendto(
-            b"x", ("127.0.0.1", 9))),
-        ("unix_connect", lambda: socket.socket(socket.AF_UNIX).connect(sys.argv[1]))]:
-    try:
-        call()
-        got.append(name)
-    except (OSError, ValueError):
-        pass
-assert resource.getrlimit(resource.RLIMIT_NOFILE)  # reading its own limits still works
-os.nice(1)                                          # and lowering its own priority
-print(",".join(got) or "none")
-"""
+DISK_FILL = report([
+    ("fallocate", "import os\nfd = os.open('big', os.O_WRONLY | os.O_CREAT)\n"
+                  "os.posix_fallocate(fd, 0, 3 << 30)"),
+    ("files", "import os\nos.makedirs('many', exist_ok=True)\n"
+              "for i in range(20000):\n    open(f'many/{i}', 'w').write('x' * 40000)"),
+])
 
 
-@pytest.mark.skipif(not isolation.seccomp.supported(), reason="no seccomp table here")
-def test_seccomp_filter_keeps_the_kernel_out_of_other_processes(tmp_path):
-    """The filter every kernel installs: nothing it calls reaches its parent (the grader's
-    stand-in here), another service's socket or the network, and what ipykernel needs
-    (zmq's threads, its own limits) still works.
-    (Should the filter fail, the tries are harmless: the parent's core-dump limit, nice 1.)"""
-    import socket
-    listener = socket.socket(socket.AF_UNIX)  # a service of the machine the kernel must not reach
-    path = str(tmp_path / "service.sock")
-    listener.bind(path)
-    listener.listen()
+@bwrap_only
+def test_disk_filling_stops_with_enospc(tmp_path):
+    """The kernel's only writable space is a size-limited tmpfs: 3 GB or 800 MB of files
+    fail there (ENOSPC), nothing reaches the host's disk, and the victim is untouched."""
+    subs = {"victim_a": solved(), "filler": insert(solved(), 2, DISK_FILL)}
+    g = grade_class(tmp_path, subs, jobs=1)
+    assert_run_clean(g)
+    assert status(g, "filler") == "Got_none in cell 3"
+    assert total(g, "filler") == 5
+
+
+def test_cleanup_removes_deep_immutable_and_unreadable_trees(tmp_path):
+    """A 10,000-deep chain (shutil.rmtree's recursion dies at ~1,000), a mode-000 folder and,
+    as root, an immutable file: remove_tree leaves nothing."""
+    root = tmp_path / "scratch"
+    deep = root / "chain"
+    deep.mkdir(parents=True)
+    fd = os.open(deep, os.O_RDONLY)
     try:
-        proc = subprocess.run([sys.executable, "-c", SECCOMP_PROBE, path], capture_output=True,
-                              text=True, timeout=60, cwd=PROJECT)
+        for _ in range(10000):
+            os.mkdir("d", dir_fd=fd)
+            new = os.open("d", os.O_RDONLY, dir_fd=fd)
+            os.close(fd)
+            fd = new
     finally:
-        listener.close()
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    assert proc.stdout.strip() == "none"
+        os.close(fd)
+    locked = root / "z" / "y"
+    locked.mkdir(parents=True)
+    (locked / "x").write_text("x")
+    os.chmod(locked / "x", 0)
+    os.chmod(locked, 0)
+    os.chmod(root / "z", 0)
+    immutable = root / "frozen"
+    immutable.write_text("x")
+    if os.geteuid() == 0 and shutil.which("chattr"):
+        subprocess.run(["chattr", "+i", str(immutable)], capture_output=True)
+    sandbox.remove_tree(root)
+    assert not root.exists()
+
+
+def test_a_planted_kernel_uid_folder_is_not_used(tmp_path):
+    """The uid locks live in a folder of the grading user, mode 0700: one planted open to all
+    (or a link) is ignored, and a private one is made instead."""
+    code = ("import os, tempfile\nfrom rotlib.course.execute import isolation\n"
+            "isolation.kernel_uid(0)\n"
+            "print(os.path.dirname(os.readlink(f'/proc/self/fd/{isolation._run[\"fd\"]}')))")
+    planted = tmp_path / "rotlib-kernel-uids"
+    planted.mkdir()
+    os.chmod(planted, 0o777)
+    (planted / "0.lock").write_text("")
+    env = {**os.environ, "TMPDIR": str(tmp_path)}
+    used = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                          text=True, check=True, timeout=60).stdout.strip()
+    assert used != str(planted) and os.stat(used).st_mode & 0o777 == 0o700
+    planted.chmod(0o700)
+    assert subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                          text=True, check=True, timeout=60).stdout.strip() == str(planted)

@@ -1,8 +1,9 @@
 """Execute: a submission's code run as the student wrote it, in a sandboxed kernel.
 
 :mod:`.notebook` builds the graded notebook (the student's cells, the grader's probes);
-:mod:`.run` runs it under nbval in a scratch folder through a pre-forked :mod:`.worker`;
-:mod:`.isolation` puts the kernel in bubblewrap's namespaces as its own user where it can,
-:mod:`.sandbox` sets its hard limits and Landlock rules; :mod:`.capture` (a pytest plugin
-outside the kernel) starts it and records each cell's outcome. Nothing here decides a point.
+:mod:`.run` hands it to a pre-forked :mod:`.worker`, whose child runs it with nbclient
+(:mod:`.client`) in a kernel that :mod:`.isolation` starts in bubblewrap (or in a declared
+container, or as is for trusted notebooks) and :mod:`.kernel` limits before any student code;
+:mod:`.sandbox` holds the limits, the process-tree kill and the scratch cleanup. Nothing here
+decides a point.
 """

@@ -1,160 +1,240 @@
-"""Where a student's kernel runs: its own namespaces and user (bubblewrap), else Landlock alone.
+"""Where a student's kernel runs: bubblewrap, a declared container, or (trusted notebooks) as is.
 
-With bubblewrap (``bwrap``, the sandbox of Flatpak) each kernel gets its own PID, network, IPC,
-mount, UTS and cgroup namespaces, a new session, and dies with its parent. Its filesystem is a
-minimal view: the Python installation and rotlib's package folder read-only, its scratch folder
-the only writable place, a private ``/proc``, ``/dev`` and ``/tmp``. So it sees no other process
-(no signal, ``ptrace``, ``prlimit``, ``setpriority`` or ``/proc/<pid>/environ`` of the grader or
-of another student), reaches no network (not even localhost: the grader talks to it over unix
-sockets in its scratch folder), and whatever it starts dies with it. Two ways to get there:
+Three modes, chosen once per grading run (:func:`choose`) and recorded in every result:
 
-``"bwrap"`` (the grader is root: CI, Gradescope, Docker)
-    bwrap runs without a user namespace; the kernel then drops to an unprivileged uid of its
-    own (:func:`kernel_uid`, one per grading worker, so that process-count limits are not
-    shared between students running at the same time) before any student code runs.
-``"bwrap-userns"`` (the grader is an ordinary user)
-    bwrap also makes a user namespace, in which the kernel is ``nobody`` (65534) with no
-    capabilities; outside it is the grader's own uid, which it cannot use: it sees nothing.
+``"bwrap"`` (the default where bubblewrap runs)
+    Each kernel gets its own PID, network, IPC, mount, UTS and cgroup namespaces, a new
+    session, and dies with its parent. Its filesystem is a minimal read-only view (the system,
+    the Python installation, rotlib's package folder); its only writable space is a tmpfs of
+    :data:`KERNEL_SPACE` bytes at ``/kernel`` (bubblewrap's ``--size`` with ``--tmpfs``), so
+    filling the disk stops with ENOSPC and nothing it writes outlives it. The grader reaches
+    the kernel's unix sockets (ZMQ's ``ipc`` transport) through ``/proc/PID/root`` of the
+    sandbox, so no folder of the host is writable inside. A root grader starts bwrap without
+    a user namespace and the kernel drops to an unprivileged uid of its own
+    (:func:`kernel_uid`); an ordinary user's bwrap makes a user namespace in which the kernel
+    is ``nobody`` without capabilities.
+``"container"`` (declared with ``--sandbox container``, as Gradescope's ``run_autograder`` does)
+    One container per submission is the boundary. Inside it the kernel still runs as an
+    unprivileged uid (when the grader is root) with hard limits, in a folder of its own, and
+    cannot write the grader's files.
+``"none"`` (``--unsafe``)
+    The kernel runs as the grader's user with hard limits only: for notebooks you trust.
 
-Where neither works (no bwrap, user namespaces refused, ``ROTLIB_NO_BWRAP=1`` to rehearse it)
-the kernel runs beside the grader under the Landlock rules of :mod:`.sandbox` (``"landlock"``),
-or unconfined (``"none"``); :func:`weaker` says what is lost. ``ROTLIB_BWRAP_USERNS=1`` makes
-a root grader use ``"bwrap-userns"``, to rehearse an unprivileged one.
+Without a working bubblewrap and without one of those flags, :func:`choose` refuses
+(:class:`Unavailable`, one line naming the three ways out). Memory and process count are per
+process (hard rlimits, :mod:`.sandbox`): this machine has no cgroup v2 delegation, so a kernel
+that forks may hold :data:`~.sandbox.MAX_MEMORY` in each of its processes, at most
+:data:`~.sandbox.MAX_PROCESSES` of them.
 """
+import fcntl
 import functools
 import os
 import shutil
+import stat
 import subprocess
 import sys
 import tempfile
 
-from . import sandbox, seccomp
+from . import sandbox
 
+MODES = ("bwrap", "container", "none")
 KERNEL_UID_BASE = 61000
-"""Kernels of grading worker k run as uid ``KERNEL_UID_BASE + k`` (root grader only)."""
+"""Kernels of grading worker k run as uid ``KERNEL_UID_BASE + RUN_BLOCK * run + k`` (root)."""
+RUN_BLOCK = 256
+"""uids per grading run: two runs on one machine never share a uid (nor a process limit)."""
 SANDBOX_UID = 65534
 """The kernel's uid inside bwrap's user namespace (unprivileged grader)."""
+KERNEL_SPACE = 512 << 20
+"""Bytes of the tmpfs that is the kernel's only writable space in bwrap mode."""
+KERNEL_DIR = "/kernel"
+"""Where that tmpfs is, inside the sandbox (short: ZMQ's socket paths are at most 107 bytes)."""
+CONNECTION = "/connection.json"
+"""The kernel's connection file, bound read-only inside the sandbox."""
 _SYSTEM = ["/usr", "/bin", "/sbin", "/lib", "/lib32", "/lib64", "/libx32"]
-_TMP_SIZE = 64 << 20  # the private /tmp and /dev/shm (RAM): the scratch folder is for files
+_TMP_SIZE = 64 << 20  # the private /tmp and /dev/shm (RAM)
+ETC_FILES = ["ld.so.cache", "ld.so.conf", "ld.so.conf.d", "localtime", "nsswitch.conf"]
+"""What of ``/etc`` a kernel may read (the dynamic loader's cache, the time zone)."""
+
+FIXES = ("install bubblewrap (apt-get install bubblewrap), run each submission in a container "
+         "with --sandbox container, or pass --unsafe for notebooks you trust")
 
 
-RUN_BLOCK = 256
-"""uids per grading run: two runs on one machine (shards, two sets at once) never share a
-uid, so one run's kernels cannot use up another's process limit."""
+class Unavailable(Exception):
+    """No isolation mode can be used as asked; the message is one line for the terminal."""
+
+
+_chosen = {}
+
+
+def choose(sandbox_flag=None, unsafe=False):
+    """Decide this run's mode: ``"none"`` with `unsafe`, ``"container"`` with
+    ``sandbox_flag == "container"``, else ``"bwrap"`` if it works here.
+
+    Raises
+    ------
+    Unavailable
+        If bubblewrap was wanted but cannot run (the message names the three fixes).
+    """
+    if unsafe:
+        how = "none"
+    elif sandbox_flag == "container":
+        how = "container"
+    else:
+        problem = why_not_bwrap()
+        if problem:
+            raise Unavailable(f"cannot isolate the kernels: {problem}; {FIXES}")
+        how = "bwrap"
+    _chosen["mode"] = how
+    return how
+
+
+def mode():
+    """The mode chosen by :func:`choose` (``"bwrap"`` if none was chosen and it works)."""
+    if "mode" not in _chosen:
+        choose()
+    return _chosen["mode"]
+
+
+def describe():
+    """One line for the terminal: the mode and what it holds."""
+    how = mode()
+    if how == "bwrap":
+        user = "as nobody in a user namespace" if _userns() else "as its own unprivileged uid"
+        return (f"isolation: bwrap (each kernel in its own namespaces, {user}, with hard "
+                f"limits and a {KERNEL_SPACE >> 20} MB tmpfs as its only writable space; "
+                "memory and processes limited per process: no cgroup v2 here)")
+    if how == "container":
+        own = os.geteuid() == 0 and not why_no_kernel_uid()
+        return ("isolation: container (declared: the container is the boundary; the kernel "
+                "runs with hard limits" + (" as its own unprivileged uid" if own else
+                                           f", as the grader's user ({why_no_kernel_uid()})"
+                                           if os.geteuid() == 0 else "") + ")")
+    return ("isolation: none (--unsafe: kernels run as the grader's user, with hard limits "
+            "only; for notebooks you trust)")
+
+
+def why_not_bwrap():
+    """Why bubblewrap cannot isolate kernels here (a few words), or None if it can."""
+    return _probe()
+
+
+@functools.cache
+def _probe():
+    if not sys.platform.startswith("linux"):
+        return "not Linux"
+    if not shutil.which("bwrap"):
+        return "bubblewrap is not installed"
+    with tempfile.TemporaryDirectory(prefix="rotlib-probe-") as scratch:
+        conn = os.path.join(scratch, "c.json")
+        with open(conn, "w") as f:
+            f.write("{}")
+        code = ("import os\nif os.getuid() == 0:\n    os.setgroups([]); "
+                f"os.setresgid(*[{kernel_uid(0)}]*3); os.setresuid(*[{kernel_uid(0)}]*3)\n"
+                f"open('{KERNEL_DIR}/x', 'w').write('x')")
+        argv = bwrap_argv(conn, [sys.executable, "-S", "-c", code], {})
+        try:
+            proc = subprocess.run(argv, capture_output=True, text=True, timeout=30)
+        except (OSError, subprocess.TimeoutExpired) as exc:
+            return f"bwrap failed here ({str(exc)[:120]})"
+    if proc.returncode == 0:
+        return None
+    last = (proc.stderr.strip().splitlines() or [f"exit {proc.returncode}"])[-1]
+    return f"bwrap failed here ({last[:120]})"
+
+
+def _userns():
+    """Does bwrap make a user namespace (the grader is not root, or rehearses it with
+    ``ROTLIB_BWRAP_USERNS=1``)?"""
+    return os.geteuid() != 0 or bool(os.environ.get("ROTLIB_BWRAP_USERNS"))
+
+
+def uid_for(slot):
+    """The uid the kernels of worker `slot` drop to, or None (they keep the grader's, or
+    bubblewrap's user namespace makes them nobody)."""
+    how = mode()
+    if os.geteuid() != 0 or how == "none" or (how == "bwrap" and _userns()):
+        return None
+    if how == "container" and why_no_kernel_uid():
+        return None
+    return kernel_uid(slot)
+
+
+@functools.cache
+def why_no_kernel_uid():
+    """Why a kernel cannot run as its own uid without bubblewrap (container mode), or None:
+    that uid must be able to start this Python (not so when it lives under a folder only
+    root may enter, such as ``/root``)."""
+    uid = kernel_uid(0)
+    with tempfile.TemporaryDirectory(prefix="rotlib-probe-") as scratch:
+        os.chmod(scratch, 0o711)
+        os.mkdir(os.path.join(scratch, "k"), 0o700)
+        os.chown(os.path.join(scratch, "k"), uid, uid)
+        code = f"import os; os.chdir({os.path.join(scratch, 'k')!r})"
+        try:
+            proc = subprocess.run([sys.executable, "-S", "-c", code], capture_output=True,
+                                  timeout=30, cwd="/", user=uid, group=uid, extra_groups=[])
+        except (OSError, subprocess.SubprocessError) as exc:
+            return str(exc)[:120]
+    return None if proc.returncode == 0 else \
+        f"uid {uid} cannot start this Python in the temporary folder"
+
+
 _run = {}
 
 
 def kernel_uid(slot):
-    """The unprivileged uid of the kernels of grading worker `slot` (0, 1, ...) of this run:
-    ``KERNEL_UID_BASE + RUN_BLOCK * run + slot``, with `run` a block of uids this grading
-    process holds (a lock file under the system temp folder) while it lives."""
+    """The unprivileged uid of the kernels of grading worker `slot` (0, 1, ...) of this run,
+    in a block of uids this grading process holds (a lock file) while it lives."""
     if "block" not in _run:
         _run["block"] = _hold_uid_block()
     return KERNEL_UID_BASE + RUN_BLOCK * _run["block"] + slot
 
 
+def private_folder(name):
+    """``TMP/name``: a folder owned by this user, mode 0700, made if missing. One that is
+    not ours, not a folder, or open to others (planted on a shared /tmp) is not used: a
+    fresh private folder is made instead."""
+    path = os.path.join(tempfile.gettempdir(), name)
+    try:
+        os.mkdir(path, 0o700)
+    except FileExistsError:
+        pass
+    except OSError:
+        return tempfile.mkdtemp(prefix=name + "-")
+    info = os.lstat(path)
+    if (not stat.S_ISDIR(info.st_mode) or info.st_uid != os.geteuid()
+            or info.st_mode & 0o077):
+        return tempfile.mkdtemp(prefix=name + "-")
+    return path
+
+
 def _hold_uid_block(blocks=64):
-    """The first block of kernel uids no other grading process holds (its lock is kept open
-    until this process ends); block 0 if every lock is taken."""
-    import fcntl
-    import tempfile
-    folder = os.path.join(tempfile.gettempdir(), "rotlib-kernel-uids")
-    os.makedirs(folder, mode=0o700, exist_ok=True)
+    """The first block of kernel uids no other grading process holds; its lock stays open
+    (held) until this process ends. An entry that is not a plain file of ours is skipped."""
+    folder = private_folder("rotlib-kernel-uids")
     for block in range(blocks):
-        fd = os.open(os.path.join(folder, f"{block}.lock"), os.O_RDWR | os.O_CREAT, 0o600)
         try:
+            fd = os.open(os.path.join(folder, f"{block}.lock"),
+                         os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o600)
+        except OSError:
+            continue
+        info = os.fstat(fd)
+        try:
+            if not stat.S_ISREG(info.st_mode) or info.st_uid != os.geteuid():
+                raise OSError("not our lock")
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             os.close(fd)
             continue
-        _run["fd"] = fd   # held, not closed: the lock lasts as long as this process
+        _run["fd"] = fd
         return block
     return 0
-
-
-@functools.cache
-def mode():
-    """How kernels are isolated on this machine: ``"bwrap"``, ``"bwrap-userns"``,
-    ``"landlock"`` or ``"none"`` (tried once per process, by starting a sandboxed Python)."""
-    return _probe()[0]
-
-
-def why_not_bwrap():
-    """Why bubblewrap is not used (a few words), or None if it is."""
-    return _probe()[1]
-
-
-@functools.cache
-def _probe():
-    fallback = "landlock" if sandbox.landlock_abi() else "none"
-    if not sys.platform.startswith("linux"):
-        return fallback, "not Linux"
-    if os.environ.get("ROTLIB_NO_BWRAP"):
-        return fallback, "ROTLIB_NO_BWRAP is set"
-    if not shutil.which("bwrap"):
-        return fallback, "bwrap is not installed (apt-get install bubblewrap)"
-    # ROTLIB_BWRAP_USERNS=1: rehearse, as root, the mode of a grader without root
-    root = os.geteuid() == 0 and not os.environ.get("ROTLIB_BWRAP_USERNS")
-    tried = ["bwrap", "bwrap-userns"] if root else ["bwrap-userns"]
-    errors = []
-    with tempfile.TemporaryDirectory(prefix="rotlib-probe-") as scratch:
-        for candidate in tried:
-            error = _try(candidate, scratch)
-            if error is None:
-                return candidate, None
-            errors.append(error)
-    return fallback, "bwrap failed here: " + "; ".join(e[:120] for e in errors)
-
-
-def _try(candidate, scratch):
-    """None if a Python starts in the sandbox `candidate`, else why not."""
-    test = "import os; os.setgroups([]); os.setresgid(*[{0}]*3); os.setresuid(*[{0}]*3)"
-    code = test.format(kernel_uid(0)) if candidate == "bwrap" else "pass"
-    argv = bwrap_argv(candidate, scratch, [sys.executable, "-S", "-c", code], {})
-    try:
-        proc = subprocess.run(argv, capture_output=True, text=True, timeout=30)
-    except (OSError, subprocess.TimeoutExpired) as exc:
-        return str(exc)
-    if proc.returncode == 0:
-        return None
-    return (proc.stderr.strip().splitlines() or [f"exit {proc.returncode}"])[-1]
-
-
-def weaker():
-    """What is weaker than with bubblewrap, in one sentence (None with bubblewrap)."""
-    if mode().startswith("bwrap"):
-        return None
-    what = ("Landlock alone" if mode() == "landlock"
-            else "no confinement at all (no bubblewrap, no Landlock)")
-    return (f"kernels run with {what} ({why_not_bwrap()}): they share the grader's user, "
-            "process and network namespaces, so a kernel may see other processes in /proc "
-            "(their command lines)"
-            + ("" if mode() == "landlock" else ", and read and write any file the grader can")
-            + ("; a seccomp filter still keeps it from changing their limits or priority"
-               if seccomp.supported() else
-               ", and change their priority or resource limits (no seccomp filter here)")
-            + (", and as root it keeps uid 0 without capabilities" if os.geteuid() == 0
-               else ""))
 
 
 def rotlib_dir():
     """The folder of the rotlib package (the kernel imports it)."""
     import importlib.util
     return os.path.realpath(importlib.util.find_spec("rotlib").submodule_search_locations[0])
-
-
-def cgroup_note():
-    """Why kernels get no cgroup of their own here (memory and process count are capped by
-    hard rlimits instead), in a few words."""
-    try:
-        with open("/sys/fs/cgroup/cgroup.controllers") as f:
-            controllers = set(f.read().split())
-    except OSError:
-        return "no cgroup v2 hierarchy at /sys/fs/cgroup (v1 or hybrid)"
-    missing = {"memory", "pids"} - controllers
-    if missing:
-        return "cgroup v2 has no " + " or ".join(sorted(missing)) + " controller here"
-    return "cgroups are not used yet"
 
 
 def _binds():
@@ -164,31 +244,31 @@ def _binds():
                                                   os.path.realpath(sys.executable))))}
     paths = sorted(p for p in prefixes | {rotlib_dir()}
                    if not any(p == s or p.startswith(s + os.sep) for s in _SYSTEM))
-    # a folder inside another needs no bind of its own (and must not hide its files)
     return [p for p in paths if not any(p != q and p.startswith(q + os.sep) for q in paths)]
 
 
-def bwrap_argv(how, scratch, command, env):
-    """The ``bwrap`` command line running `command` confined to `scratch`.
+def bwrap_argv(connection_file, command, env, overlays=()):
+    """The ``bwrap`` command line running `command` in the sandbox of this module.
 
     Parameters
     ----------
-    how : {"bwrap", "bwrap-userns"}
-        See the module docstring.
-    scratch : str
-        The only writable folder, seen at its own path inside.
+    connection_file : str
+        The kernel's connection file (host path), seen read-only at :data:`CONNECTION`.
     command : list of str
         What runs inside (``sys.executable`` is visible at its own path).
     env : dict
         The whole environment inside (nothing else is inherited).
+    overlays : sequence of (str, str)
+        ``(host path, path inside)`` bound read-only over what is there (the stripped copy of
+        rotlib of a part with ``forbid=``).
 
-    With ``"bwrap"`` the command starts as root of no user namespace with CAP_SETUID and
-    CAP_SETGID only, to drop to its uid (:func:`~.sandbox.drop_privileges`).
+    As root, `command` starts as root of no user namespace with CAP_SETUID and CAP_SETGID
+    only, to drop to its uid (:func:`~.sandbox.drop_privileges`).
     """
     argv = ["bwrap", "--unshare-pid", "--unshare-net", "--unshare-ipc", "--unshare-uts",
             "--unshare-cgroup-try", "--die-with-parent", "--new-session", "--hostname", "grader",
             "--clearenv"]
-    if how == "bwrap-userns":
+    if _userns():
         argv += ["--unshare-user", "--disable-userns", "--uid", str(SANDBOX_UID),
                  "--gid", str(SANDBOX_UID)]
     else:
@@ -198,23 +278,27 @@ def bwrap_argv(how, scratch, command, env):
             argv += ["--symlink", os.readlink(path), path]
         elif os.path.isdir(path):
             argv += ["--ro-bind", path, path]
-    for name in sandbox.ETC_FILES:
+    for name in ETC_FILES:
         argv += ["--ro-bind-try", f"/etc/{name}", f"/etc/{name}"]
     argv += ["--proc", "/proc", "--dev", "/dev",
              "--size", str(_TMP_SIZE), "--perms", "1777", "--tmpfs", "/tmp",
-             "--size", str(_TMP_SIZE), "--perms", "1777", "--tmpfs", "/dev/shm"]
-    binds = [(p, "--ro-bind") for p in _binds()] + [(os.path.realpath(scratch), "--bind")]
-    made = {"/", "/tmp", "/dev", "/proc"} | {p for p in _SYSTEM}
-    for path, _ in binds:  # parent folders readable by the kernel's user (bwrap makes 0700)
+             "--size", str(_TMP_SIZE), "--perms", "1777", "--tmpfs", "/dev/shm",
+             "--size", str(KERNEL_SPACE), "--perms", "1777", "--tmpfs", KERNEL_DIR]
+    binds = _binds()
+    made = {"/", "/tmp", "/dev", "/proc", KERNEL_DIR, *_SYSTEM}
+    for path in binds:  # parent folders readable by the kernel's user (bwrap makes 0700)
         for parent in _ancestors(path):
             if parent not in made:
                 made.add(parent)
                 argv += ["--perms", "0755", "--dir", parent]
-    for path, flag in binds:
-        argv += [flag, path, path]
+    for path in binds:
+        argv += ["--ro-bind", path, path]
+    for host, inside in overlays:
+        argv += ["--ro-bind", host, inside]
+    argv += ["--ro-bind", connection_file, CONNECTION]
     for key, value in sorted(env.items()):
         argv += ["--setenv", key, value]
-    argv += ["--chdir", os.path.realpath(scratch), "--"]
+    argv += ["--chdir", KERNEL_DIR, "--"]
     return argv + list(command)
 
 
@@ -222,3 +306,18 @@ def _ancestors(path):
     """'/a/b/c' -> ['/a', '/a/b']."""
     parts = path.strip("/").split("/")[:-1]
     return ["/" + "/".join(parts[:i]) for i in range(1, len(parts) + 1)]
+
+
+def sandbox_root(bwrap_pid, timeout=10.0):
+    """``/proc/PID/root`` of the sandbox started by the ``bwrap`` process `bwrap_pid` (its
+    child, the namespace's init, holds the sandbox's mounts), once that child exists."""
+    import time
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        children = sandbox.children(bwrap_pid)
+        if children:
+            return f"/proc/{children[0]}/root"
+        if not sandbox.is_alive(bwrap_pid):
+            break
+        time.sleep(0.005)
+    return None

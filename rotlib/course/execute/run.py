@@ -1,109 +1,63 @@
-"""Run one graded notebook under nbval in a scratch folder; return what each cell did.
+"""Run one graded notebook in a scratch folder; return what each cell did.
 
-The kernelspec points at :mod:`rotlib.course.execute.sandbox`; the capture plugin
-(:mod:`rotlib.course.execute.capture`) writes one JSON record per cell outside the kernel's
-reach; a pre-forked :mod:`~rotlib.course.execute.worker` runs pytest.
+The grader writes a *plan* (the notebook, which cells are probes, the mode and where the
+kernel lives) and hands it to a pre-forked :mod:`~rotlib.course.execute.worker`, whose
+child runs it with :mod:`.client` (nbclient) and records each cell in a file of the scratch
+folder that the kernel cannot reach.
 """
 import json
 import os
-import stat
 import sys
-from pathlib import Path
 
-from . import isolation, sandbox
-from .notebook import KERNEL_NAME
+from . import isolation
 
-MAX_KERNEL_ERROR = 4096
-"""Bytes of the kernel's own error file the grader reads (the kernel could write 1 TiB)."""
+KERNEL_CPU_SLACK = 5
+"""CPU seconds a kernel may use beyond the notebook's timeout (its hard RLIMIT_CPU)."""
 
 
-def execute(graded, root, options, worker):
-    """Run the graded notebook under nbval in `root`; the capture plugin's records."""
+def execute(graded, root, options, worker, overlays=()):
+    """Run the graded notebook in `root` (a fresh scratch folder); the client's records and
+    the worker's reply. `overlays`: ``(host path, kernel path)`` bound read-only over the
+    kernel's files (bwrap mode; the stripped rotlib of a part with ``forbid=``)."""
     how = isolation.mode()
-    uid = isolation.kernel_uid(getattr(worker, "slot", 0)) if how == "bwrap" else None
-    kernel_dir = root / "kernel"
-    for sub in ("", "home", "tmp", "runtime", "ipython", "mpl", "config", "data"):
-        (kernel_dir / sub).mkdir(parents=True, exist_ok=True)
-        if uid is not None:
-            os.chown(kernel_dir / sub, uid, uid)
-    notebook = root / "graded.ipynb"  # outside the kernel's folder: nbval reads it, not the kernel
-    notebook.write_text(json.dumps(graded.notebook), encoding="utf-8")
-    spec_dir = root / "share" / "jupyter" / "kernels" / KERNEL_NAME
-    spec_dir.mkdir(parents=True)
-    settings = json.dumps({"uid": uid, "cpu": options.timeout + 5})
-    argv = [sys.executable, "-m", "rotlib.course.execute.sandbox", str(kernel_dir), settings,
-            "-f", "{connection_file}"]
-    (spec_dir / "kernel.json").write_text(json.dumps(
-        {"argv": argv, "display_name": "rotlib grader", "language": "python",
-         "interrupt_mode": "signal"}))  # bwrap: SIGINT reaches the kernel (capture.py)
+    uid = isolation.uid_for(getattr(worker, "slot", 0))
+    if how == "bwrap":
+        kernel_dir, connection = isolation.KERNEL_DIR, root / "connection.json"
+    else:
+        kernel_dir = root / "kernel"
+        kernel_dir.mkdir(mode=0o700)
+        connection = kernel_dir / "connection.json"
+        if uid is not None:  # its own folder, in folders it may cross but not list
+            os.chown(kernel_dir, uid, uid)
+            os.chmod(root, 0o711)
     results = root / "results.jsonl"
-    (root / "plan.json").write_text(json.dumps(
-        {"results": str(results), "cell_timeout": options.cell_timeout,
-         "probes": sorted(graded.probes), "guards": graded.guards,
-         "isolation": how, "uid": uid, "kernel_dir": str(kernel_dir),
-         "kernel_env": _kernel_environment(kernel_dir, how)}))
-    (root / "pytest.ini").write_text("[pytest]\n")
-    args = [str(notebook), "-c", str(root / "pytest.ini"), "--rootdir", str(root), "-q",
-            "-p", "nbval.plugin", "-p", "rotlib.course.execute.capture", "--nbval-lax",
-            "--noconftest", "-p", "no:cacheprovider", "-p", "no:stepwise",
-            "--nbval-kernel-name", KERNEL_NAME,
-            "--nbval-cell-timeout", f"{options.cell_timeout:g}",
-            "--nbval-kernel-startup-timeout", "20",
-            "--rotlib-plan", str(root / "plan.json")]
-    job = {"cwd": str(root), "log": str(root / "pytest.log"), "args": args,
-           "env": _environment(root, kernel_dir), "timeout": options.timeout}
-    reply = worker.run(job)
+    plan = {"notebook": graded.notebook, "probes": sorted(graded.probes),
+            "guards": graded.guards, "cell_timeout": options.cell_timeout,
+            "isolation": how, "uid": uid, "kernel_dir": str(kernel_dir),
+            "connection_file": str(connection), "results": str(results),
+            "kernel_env": kernel_environment(str(kernel_dir), how), "python": sys.executable,
+            "cpu": options.timeout + KERNEL_CPU_SLACK, "overlays": list(overlays)}
+    reply = worker.run({"cwd": str(root), "plan": plan, "timeout": options.timeout})
     graded.translate(worker)  # student data, handled in a limited child of the worker
-    error = read_untrusted(kernel_dir / sandbox.KERNEL_ERROR, MAX_KERNEL_ERROR)
-    if error:  # written by a kernel that failed to start
-        reply["kernel_error"] = error.strip()[-300:]
-    return _read_records(results), reply
+    records = _read_records(results)
+    done = next((r for r in records if r.get("event") == "kernel cpu"), {})
+    if done.get("stderr"):
+        reply["kernel_error"] = done["stderr"].strip()[-300:]
+    reply["kernel_cpu"] = done.get("cpu")
+    return records, reply
 
 
-def read_untrusted(path, limit):
-    """At most `limit` bytes of the file `path` that a student's kernel may have written, as
-    text; "" if it is missing, not a regular file, or a symbolic link (never followed)."""
-    try:
-        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC)
-    except OSError:
-        return ""
-    try:
-        if not stat.S_ISREG(os.fstat(fd).st_mode):  # a FIFO or a device would block or flood
-            return ""
-        return os.read(fd, limit).decode("utf-8", errors="replace")
-    except OSError:
-        return ""
-    finally:
-        os.close(fd)
-
-
-def _kernel_environment(kernel_dir, how):
+def kernel_environment(kernel_dir, how):
     """The kernel's whole environment: nothing of the teacher's, everything in its folder."""
-    env = {"PATH": "/usr/bin:/bin", "LANG": "C.UTF-8", "HOME": str(kernel_dir / "home"),
-           "TMPDIR": str(kernel_dir / "tmp"), "IPYTHONDIR": str(kernel_dir / "ipython"),
-           "MPLCONFIGDIR": str(kernel_dir / "mpl"),
-           "JUPYTER_RUNTIME_DIR": str(kernel_dir / "runtime"),
-           "JUPYTER_CONFIG_DIR": str(kernel_dir / "config"),
-           "JUPYTER_DATA_DIR": str(kernel_dir / "data"), "JUPYTER_PLATFORM_DIRS": "1",
+    env = {"PATH": "/usr/bin:/bin", "LANG": "C.UTF-8", "HOME": f"{kernel_dir}/home",
+           "TMPDIR": f"{kernel_dir}/tmp", "IPYTHONDIR": f"{kernel_dir}/ipython",
+           "MPLCONFIGDIR": f"{kernel_dir}/mpl", "JUPYTER_RUNTIME_DIR": f"{kernel_dir}/runtime",
+           "JUPYTER_CONFIG_DIR": f"{kernel_dir}/config",
+           "JUPYTER_DATA_DIR": f"{kernel_dir}/data", "JUPYTER_PLATFORM_DIRS": "1",
            "PYTHONDONTWRITEBYTECODE": "1", "MPLBACKEND": "agg",
            "PYDEVD_DISABLE_FILE_VALIDATION": "1", "OMP_NUM_THREADS": "1",
            "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-    if how.startswith("bwrap"):  # rotlib's parent folder holds nothing else in there
-        env["PYTHONPATH"] = os.path.dirname(isolation.rotlib_dir())
-    if os.environ.get("ROTLIB_NO_LANDLOCK"):
-        env["ROTLIB_NO_LANDLOCK"] = "1"
-    return env
-
-
-def _environment(root, kernel_dir):
-    """The environment of pytest (the grader's side): the kernel's, plus what finds pytest's
-    plugins and the kernelspec."""
-    env = _kernel_environment(kernel_dir, "")
-    env.update({k: os.environ[k] for k in ("PATH", "PYTHONPATH", "SYSTEMROOT")
-                if k in os.environ})
-    env.update(JUPYTER_PATH=str(root / "share" / "jupyter"),
-               JUPYTER_CONFIG_DIR=str(root / "config"), JUPYTER_DATA_DIR=str(root / "data"),
-               PYTEST_DISABLE_PLUGIN_AUTOLOAD="1")
+    env["PYTHONPATH"] = os.path.dirname(isolation.rotlib_dir())  # the grader's own rotlib
     return env
 
 

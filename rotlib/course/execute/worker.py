@@ -1,9 +1,9 @@
-"""Pre-forked grading workers: pytest and nbval imported once, one fork per submission.
+"""Pre-forked grading workers: nbclient imported once, one fork per submission.
 
-Importing pytest, nbval and nbformat costs seconds here (nbformat's schema validator alone
-compiles a grammar), more than the notebook takes to run. A worker process imports them once,
-becomes a child subreaper, then reads jobs (JSON lines on stdin). Each job is run by a forked
-child that calls ``pytest.main`` in the job's folder; the worker waits at most the job's
+Importing nbclient, jupyter_client, zmq and nbformat costs about a second here, more than a
+small notebook takes to run. A worker process imports them once, becomes a child subreaper,
+then reads jobs (JSON lines on stdin). Each job is run by a forked child that runs the job's
+plan with :func:`.client.run_plan` in the job's folder; the worker waits at most the job's
 timeout, then kills the child and every process left below itself (the kernel runs in its own
 session, but as an orphan it re-parents to the worker, so it is found), and answers one JSON
 line on stdout.
@@ -22,7 +22,6 @@ import select
 import signal
 import subprocess
 import sys
-import tempfile
 import threading
 import time
 
@@ -30,26 +29,20 @@ from . import sandbox
 
 
 def _run_child(job):
-    """In the forked child: run pytest in the job's folder, never return."""
+    """In the forked child: run the job's plan in its folder, never return."""
+    code = 99
     try:
         os.chdir(job["cwd"])
-        log = os.open(job["log"], os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
-        null = os.open(os.devnull, os.O_RDONLY)
-        os.dup2(null, 0)
-        os.dup2(log, 1)
-        os.dup2(log, 2)
-        sys.stdout = os.fdopen(1, "w", buffering=1)
-        sys.stderr = sys.stdout
-        os.environ.clear()
-        os.environ.update(job["env"])
-        tempfile.tempdir = None  # forget the worker's cached temp folder: use the job's TMPDIR
+        null = os.open(os.devnull, os.O_RDWR)
+        for fd in (0, 1, 2):
+            os.dup2(null, fd)
         signal.signal(signal.SIGINT, signal.SIG_DFL)
-        sandbox.limit_resources()  # a kernel flooding its output must not starve the machine
-        import pytest
-        code = int(pytest.main(job["args"]))
-    except BaseException:  # noqa: BLE001 -- whatever happens, the child must exit here
-        code = 99
-    os._exit(code)
+        sandbox.limit_resources()  # a kernel flooding its channel must not starve the machine
+        from .client import run_plan
+        run_plan(job["plan"])
+        code = 0
+    finally:  # whatever happens, the child must exit here
+        os._exit(code)
 
 
 def _wait(pid, timeout):
@@ -79,7 +72,7 @@ def translate_job(job):
         code = 1
         try:
             os.close(read)
-            sandbox._set_limits({"RLIMIT_CPU": max(1, int(job["timeout"])),
+            sandbox.set_limits({"RLIMIT_CPU": max(1, int(job["timeout"])),
                                  "RLIMIT_AS": TRANSLATION_MEMORY}, hard=True)
             from ..checks.scope import cell_python
             data = json.dumps([cell_python(c, bounded=False) for c in job["translate"]]).encode()
@@ -130,17 +123,7 @@ def _stop(signum, frame):
 def serve():
     """Worker main loop: warm imports, then one job per stdin line, one reply per job."""
     from . import notebook  # noqa: F401 -- first: it makes nbformat's import cheap
-    import pytest  # noqa: F401 -- imported once here, inherited by every fork
-    import nbval.plugin  # noqa: F401
-    import nbformat  # noqa: F401
-    import jupyter_client.manager  # noqa: F401
-    from . import capture  # noqa: F401
-    import ipykernel.kernelapp  # noqa: F401 -- for the kernels forked from pytest
-    import numpy  # noqa: F401
-    try:
-        import rotlib  # noqa: F401
-    except Exception:  # noqa: BLE001 -- a broken rotlib is the student's kernel's problem
-        pass
+    from . import client  # noqa: F401 -- nbclient, jupyter_client, zmq: inherited by each fork
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the grader's to handle
     sandbox.become_subreaper()
     signal.signal(signal.SIGTERM, _stop)
@@ -154,8 +137,8 @@ def serve():
         print(json.dumps(reply), file=out, flush=True)
 
 
-WORKER_ENV = ("PATH", "PYTHONPATH", "LANG", "LC_ALL", "SYSTEMROOT", "ROTLIB_NO_LANDLOCK",
-              "ROTLIB_NO_BWRAP", "ROTLIB_BWRAP_USERNS", "COVERAGE_PROCESS_START")
+WORKER_ENV = ("PATH", "PYTHONPATH", "LANG", "LC_ALL", "SYSTEMROOT", "TMPDIR",
+              "ROTLIB_BWRAP_USERNS", "COVERAGE_PROCESS_START")
 """The only variables of the grader's environment a worker inherits."""
 
 _slots, _slots_lock = set(), threading.Lock()
@@ -189,7 +172,7 @@ class Worker:
                 raise RuntimeError("grading worker failed to start")
 
     def run(self, job):
-        """Send the pytest `job`, wait for its report (a dict)."""
+        """Send the grading `job`, wait for its report (a dict)."""
         return self._ask(job)
 
     def translate(self, sources, timeout):

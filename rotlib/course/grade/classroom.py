@@ -10,7 +10,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
-from ..execute import isolation, sandbox
+from ..execute import isolation
 from ..report.escape import escape
 from ..report.feedback import feedback_text
 from ..report.classreport import terminal_lines
@@ -45,16 +45,12 @@ def grade_all(exercise, found, outdir, options, jobs, regrade=(), outputs=None):
             results[student] = saved
     progress = _Progress(len(found.files), len(found.files) - len(todo))
     if todo:
-        _say_isolation()
-        if isolation.mode() in ("landlock", "none") and jobs > 1:
-            print("grade: one submission at a time: without namespaces a kernel could reach "
-                  "the kernels graded beside it (their limits, their priority)", file=sys.stderr)
-            jobs = 1
+        print(f"grade: {isolation.describe()}", file=sys.stderr)
     try:
         jobs_todo = {s: (exercise, s, p) for s, p in todo.items()}
         for student, result, seconds in _run_parallel(jobs_todo, options, jobs):
-            result["unsandboxed"] = not sandbox.landlock_abi()
             result["isolation"] = isolation.mode()
+            result["unsandboxed"] = result["isolation"] == "none"
             result["seconds"] = round(seconds, 3)
             if is_grader_error(result):  # not a result: a rerun grades it again
                 store.forget(student)
@@ -73,19 +69,6 @@ def grade_all(exercise, found, outdir, options, jobs, regrade=(), outputs=None):
         store.feedback_for(student, result, found.notes.get(student, []))
     progress.summary(outdir, results, terminal_lines(summary))
     return results
-
-
-def _say_isolation():
-    """One line on the terminal: which protections the kernels have here, what is weaker."""
-    if not sandbox.landlock_abi():
-        print("grade: Landlock is not available: kernels run unconfined", file=sys.stderr)
-    weaker = isolation.weaker()
-    if weaker:
-        print(f"grade: WARNING: weaker isolation: {weaker}", file=sys.stderr)
-    else:
-        print(f"grade: isolation: {isolation.mode()} (each kernel in its own namespaces, "
-              f"as its own unprivileged user, with hard limits; {isolation.cgroup_note()})",
-              file=sys.stderr)
 
 
 def _run_parallel(todo, options, jobs):

@@ -2,7 +2,7 @@
 
 ``python -m rotlib.course grade NAME SUBMISSIONS --out OUTDIR`` grades every
 ``SUBMISSIONS/<student>.ipynb`` against the instructor's source of set NAME. Each submission
-runs under nbval in its own scratch folder (:mod:`rotlib.course.execute`: what runs, and the
+runs with nbclient in its own scratch folder (:mod:`rotlib.course.execute`: what runs, and the
 containment); the kernel only prints the student's values, and every point is decided in the
 grader's process by the part's checker (:mod:`rotlib.course.grade.verdict`).
 
@@ -21,6 +21,7 @@ import os
 import sys
 from pathlib import Path
 
+from ..execute import isolation
 from ..report.gradescope import VISIBILITIES
 from .adjust import check_adjustments
 from .classroom import grade_all
@@ -40,9 +41,13 @@ def add_arguments(parser):
                         help="folder of <student>.ipynb files or <student>/ folders, or an "
                              "LMS bulk-download .zip")
     parser.add_argument("--out", help="output folder (created): grades.csv, feedback/")
-    parser.add_argument("--jobs", type=int, default=2 * (os.cpu_count() or 1),
-                        help="submissions graded in parallel (default: twice the number of "
-                             "cores: a submission spends most of its time waiting)")
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+                        help="submissions graded in parallel (default: the number of cores)")
+    parser.add_argument("--sandbox", choices=["bwrap", "container"], default="bwrap",
+                        help="isolation of the kernels: bubblewrap (default), or 'container' "
+                             "when each submission runs in a container of its own")
+    parser.add_argument("--unsafe", action="store_true",
+                        help="run the kernels without a sandbox (notebooks you trust only)")
     parser.add_argument("--cell-timeout", type=float, default=CELL_TIMEOUT,
                         help=f"seconds a cell may run (default {CELL_TIMEOUT:g})")
     parser.add_argument("--timeout", type=float, default=NOTEBOOK_TIMEOUT,
@@ -81,6 +86,11 @@ def run(args):
     """Entry point of ``grade``: 0 when the run completed, 3 if some rows are grader errors."""
     from . import gradescope  # the one-submission mode of Gradescope's autograder
     from .trust import set_problems
+    try:
+        isolation.choose(getattr(args, "sandbox", None), getattr(args, "unsafe", False))
+    except isolation.Unavailable as exc:
+        print(f"grade: {exc}", file=sys.stderr)
+        return EXIT_USAGE
     try:
         exercise = load_set(args.name, args.source, _secret(args.secret))
         options = Options(args.cell_timeout, args.timeout)

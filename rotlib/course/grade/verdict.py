@@ -73,7 +73,7 @@ def _emitted(stdout, marker):
 
 
 def _judge(exercise, student, graded, marker, records, reply, options):
-    """Points, status and feedback notes from the capture plugin's records."""
+    """Points, status and feedback notes from the grading client's records."""
     cells = {r["cell"]: r for r in records if "cell" in r and r.get("cell") is not None}
     final = next((r for r in records if r.get("final")), None)
     started = any(r.get("event") == "kernel started" for r in records)
@@ -105,7 +105,8 @@ def _judge(exercise, student, graded, marker, records, reply, options):
         result["first_error"] = f"{what[:1].upper()}{what[1:]} in {where}{_at(line)}"
     result["integrity"] = [f"{p}: could not be verified" for p, v in verdicts.items()
                            if v[2] == "unverifiable"]   # for the teacher
-    result["cpu"] = reply.get("cpu")  # seconds of CPU: pytest, nbval and the kernel
+    result["cpu"] = reply.get("cpu")  # seconds of CPU of the grading child (nbclient)
+    result["kernel_cpu"] = reply.get("kernel_cpu")  # and of the student's kernel
     if exercise.has_variants:  # kept to compare with the other students' numbers
         result["emitted"] = {pid: e[:MAX_KEPT_EMITTED] for pid, e in emitted.items() if e}
     return result
@@ -231,7 +232,7 @@ def _problems(graded, records, cells, final, reply, options):
     elif final is None and not any(r.get("event") == "finished" for r in records):
         begun = [r["begin"] for r in records if "begin" in r and r["begin"] not in cells]
         where = _where(graded, begun[0]) if begun else "the notebook"
-        problems.append(f"grading stopped in {where}")  # e.g. pytest out of memory
+        problems.append(f"grading stopped in {where}")  # e.g. the child out of memory
     return problems
 
 

@@ -1,0 +1,225 @@
+"""The graded notebook run by nbclient, with a kernel started in the sandbox; what each cell did.
+
+:class:`GradingClient` is an ``nbclient.NotebookClient`` with the settings a grader needs
+(errors allowed, interrupt on timeout, no outputs kept but the probes' stdout) and cell hooks
+that append one JSON record per cell to the results file as soon as the cell ends: its
+outcome (``passed``, ``error``, ``timeout``, ``kernel died``), the exception name, and, for
+probe cells only, the text printed on stdout. :class:`SandboxKernelManager` starts the kernel
+as :mod:`.isolation` says (bubblewrap, a declared container, or as is) and speaks to it over
+unix sockets (ZMQ's ``ipc`` transport), never localhost TCP.
+
+This runs in a grading child of :mod:`.worker`, never in the student's kernel: the kernel
+cannot reach the results file (it is outside the kernel's view, and not its uid's).
+"""
+import asyncio
+import json
+import os
+import re
+import subprocess
+import threading
+import time
+
+from jupyter_client.kernelspec import KernelSpec
+from jupyter_client.manager import AsyncKernelManager
+from nbclient import NotebookClient
+from nbclient.exceptions import DeadKernelError
+
+from ..checks._collect import PART_BUDGET
+from . import isolation, sandbox
+
+MAX_PROBE_OUTPUT = 1 << 20
+"""Characters of a probe's stdout kept (it prints one line; more is not an answer)."""
+UNSTOPPABLE_GRACE = 3.0
+"""Seconds a timed-out cell has, after the interrupt, to stop before the kernel counts as
+unstoppable and the run ends."""
+PROBE_SLACK = 2.0
+"""Seconds a probe cell has beyond its part's wall-clock bound (the CPU budget is the rule:
+a probe's cell timeout must not end a part on a busy machine first)."""
+MAX_KERNEL_ERROR = 4096
+"""Bytes of the kernel's stderr kept, to say why a kernel did not start."""
+
+
+class _Stop(Exception):
+    """The run is over (the kernel died, or hangs past its timeout)."""
+
+
+class SandboxKernelManager(AsyncKernelManager):
+    """A kernel manager whose kernel runs in the sandbox of ``plan["isolation"]``."""
+
+    def __init__(self, plan, **kwargs):
+        inside = isolation.KERNEL_DIR if plan["isolation"] == "bwrap" else plan["kernel_dir"]
+        super().__init__(transport="ipc", ip=os.path.join(inside, "ipc"),
+                         connection_file=plan["connection_file"], **kwargs)
+        self.plan = plan
+        self.stderr_tail = bytearray()
+        self._spec = KernelSpec(argv=[], display_name="rotlib grader", language="python",
+                                interrupt_mode="message", env={})
+
+    @property
+    def kernel_spec(self):
+        """The grader's own kernel spec: no lookup of a kernel named by the notebook."""
+        return self._spec
+
+    def format_kernel_cmd(self, extra_arguments=None):
+        """The kernel's command line, wrapped in ``bwrap`` in that mode."""
+        plan = self.plan
+        conn = isolation.CONNECTION if plan["isolation"] == "bwrap" else self.connection_file
+        cmd = [os.path.abspath(plan["python"]), "-m", "rotlib.course.execute.kernel",
+               json.dumps({"uid": plan["uid"], "cpu": plan["cpu"]}), "-f", conn]
+        if plan["isolation"] != "bwrap":
+            return cmd
+        return isolation.bwrap_argv(self.connection_file, cmd, plan["kernel_env"],
+                                    plan.get("overlays", ()))
+
+    async def _async_launch_kernel(self, kernel_cmd, **kw):
+        """Launch with the plan's environment only; in bwrap mode, then reach the kernel's
+        sockets through the sandbox's root (``/proc/PID/root``)."""
+        plan = self.plan
+        if plan["uid"] is not None:  # the kernel's user must read its connection file
+            os.chown(self.connection_file, plan["uid"], plan["uid"])
+        kw.update(env=plan["kernel_env"], stdin=subprocess.DEVNULL,
+                  stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                  cwd=plan["kernel_dir"] if plan["isolation"] != "bwrap" else None)
+        await super()._async_launch_kernel(kernel_cmd, **kw)
+        threading.Thread(target=self._read_stderr, args=(self.provisioner.process.stderr,),
+                         daemon=True).start()
+        if plan["isolation"] == "bwrap":
+            root = isolation.sandbox_root(self.provisioner.pid)
+            if root is None:
+                raise RuntimeError("the sandbox did not start")
+            self.ip = root + os.path.join(isolation.KERNEL_DIR, "ipc")
+
+    def _read_stderr(self, pipe):
+        """Keep the last :data:`MAX_KERNEL_ERROR` bytes of the kernel's stderr (read so that
+        the kernel never blocks on it)."""
+        try:
+            for chunk in iter(lambda: pipe.read1(1 << 16), b""):
+                self.stderr_tail = (self.stderr_tail + chunk)[-MAX_KERNEL_ERROR:]
+        except (OSError, ValueError):
+            pass
+
+
+class GradingClient(NotebookClient):
+    """Runs the graded notebook cell by cell and records what each cell did."""
+
+    def __init__(self, nb, km, plan, record):
+        self.plan, self.record = plan, record
+        self.probes = {int(k) for k in plan["probes"]}
+        self.guards = {int(k): v for k, v in plan.get("guards", {}).items()}
+        self.stdout = {}
+        self.started = None
+        super().__init__(nb, km=km, timeout=max(1, round(plan["cell_timeout"])),
+                         allow_errors=True, interrupt_on_timeout=True, error_on_timeout=None,
+                         startup_timeout=30, record_timing=False, iopub_timeout=2,
+                         raise_on_iopub_timeout=False, store_widget_state=False,
+                         timeout_func=self.timeout_of, on_cell_execute=self._cell_starts,
+                         on_cell_executed=self._cell_executed)
+
+    def timeout_of(self, cell):
+        """Wall-clock seconds a cell may run: the cell timeout, and for a probe at least its
+        part's wall-clock bound (:mod:`..checks._collect`)."""
+        probe = any(c is cell for i, c in enumerate(self.nb.cells) if i in self.probes)
+        return max(self.timeout, PART_BUDGET + PROBE_SLACK) if probe \
+            else self.timeout
+
+    def _cell_starts(self, cell, cell_index):
+        self.started = time.monotonic()
+        if cell_index not in self.guards:
+            self.record(begin=cell_index)
+
+    def _cell_executed(self, cell, cell_index, execute_reply):
+        content = (execute_reply or {}).get("content", {})
+        seconds = time.monotonic() - self.started
+        ename = plain(content.get("ename", "")) if content.get("status") == "error" else None
+        late = seconds >= self.timeout_of(cell) and ename == "KeyboardInterrupt"
+        outcome = "timeout" if late else "error" if content.get("status") == "error" \
+            else "passed"
+        probe = self.guards.get(cell_index)
+        if probe is not None:  # a probe's guard speaks as its probe, and only if it failed
+            if outcome != "passed":
+                self.record(cell=probe, outcome=outcome, ename=ename if ename else None,
+                            seconds=None, stdout=None)
+            return
+        stdout = self.stdout.pop(cell_index, "") if cell_index in self.probes else None
+        self.record(cell=cell_index, outcome=outcome, ename=None if late else ename,
+                    seconds=round(seconds, 3), stdout=stdout)
+
+    def output(self, outs, msg, display_id, cell_index):
+        """Keep nothing of a cell's output but a probe's stdout (capped): the student's
+        output cannot fill the grader's memory."""
+        if (cell_index in self.probes and msg["msg_type"] == "stream"
+                and msg["content"].get("name") == "stdout"):
+            text = self.stdout.get(cell_index, "") + str(msg["content"].get("text", ""))
+            self.stdout[cell_index] = text[:MAX_PROBE_OUTPUT]
+        return None
+
+    async def async_execute_cell(self, cell, cell_index, execution_count=None,
+                                 store_history=True):
+        """nbclient's, bounded by the cell timeout plus a grace: a kernel that neither
+        answers nor dies (it ignores the interrupt) ends the run; so does a dead kernel."""
+        n = self.guards.get(cell_index, cell_index)
+        try:
+            return await asyncio.wait_for(
+                super().async_execute_cell(cell, cell_index, execution_count, store_history),
+                self.timeout_of(cell) + UNSTOPPABLE_GRACE)
+        except asyncio.TimeoutError:
+            self.record(cell=n, outcome="timeout", ename=None, seconds=None, stdout=None,
+                        final=True)
+        except DeadKernelError:
+            late = (self.started is not None
+                    and time.monotonic() - self.started > self.timeout_of(cell))
+            self.record(cell=n, outcome="timeout" if late else "kernel died", ename=None,
+                        seconds=None, stdout=None, final=True)
+        raise _Stop
+
+
+def plain(name):
+    """An exception name from the kernel as the grader may show it: word characters and dots
+    only (a class name can be any string: newlines, Markdown), at most 60 of them."""
+    return re.sub(r"[^\w.]", "_", str(name), flags=re.ASCII)[:60] or "Exception"
+
+
+class Recorder:
+    """Appends JSON lines to the results file, flushed at once."""
+
+    def __init__(self, path):
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_APPEND | os.O_CLOEXEC, 0o600)
+        self._file = os.fdopen(fd, "a", encoding="utf-8")
+
+    def __call__(self, **record):
+        self._file.write(json.dumps(record) + "\n")
+        self._file.flush()
+
+
+def run_plan(plan):
+    """In a grading child: run ``plan["notebook"]`` in a sandboxed kernel, recording each
+    cell in ``plan["results"]``, and last the kernel's CPU seconds and the end of its stderr
+    (which says why a kernel did not start)."""
+    import nbformat
+    nb = nbformat.from_dict(plan["notebook"])
+    record = Recorder(plan["results"])
+    km = SandboxKernelManager(plan)
+    client = GradingClient(nb, km, plan, record)
+    record(event="starting kernel")
+    try:
+        _execute(client, record)
+        record(event="finished")
+    except _Stop:
+        pass
+    except Exception:  # noqa: BLE001 -- the kernel did not start: not the student's grade
+        pass
+    pid = km.provisioner.pid if km.provisioner is not None else None
+    cpu = sum(sandbox.cpu_seconds(p) for p in sandbox.descendants(pid) + [pid]) if pid else 0
+    record(event="kernel cpu", cpu=round(cpu, 3),
+           stderr=bytes(km.stderr_tail).decode("utf-8", errors="replace"))
+
+
+def _execute(client, record):
+    """nbclient's notebook run, with a record once the kernel answers."""
+    async def run():
+        async with client.async_setup_kernel():
+            record(event="kernel started", pid=client.km.provisioner.pid)
+            for index, cell in enumerate(client.nb.cells):
+                await client.async_execute_cell(cell, index)
+    from jupyter_core.utils import run_sync
+    run_sync(run)()
