@@ -8,9 +8,13 @@ Encoding (JSON): floats via ``repr`` (``json`` does that), ``{"$f": "nan" | "inf
 for non-finite floats, ``{"$c": [re, im]}`` for complex numbers, arrays and sequences as nested
 lists, ``{"error": "TypeError: ..."}`` for an exception, ``{"$type": name}`` for anything else.
 
-Time: each call of a function part gets ``CALL_BUDGET`` seconds, all its calls together
-``PART_BUDGET``; the calls left when the part's time is out are reported as
-``OUT_OF_TIME`` errors (the judge says "too slow", not a wrong answer).
+Time: each call of a function part gets ``CALL_BUDGET`` seconds of CPU time, all its calls
+together ``PART_BUDGET`` (``time.process_time()`` of the kernel: a busy machine does not
+change it); the calls left when the part's CPU time is out are reported as ``OUT_OF_TIME``
+errors (the judge says "too slow", not a wrong answer). Against code that sleeps or blocks,
+which uses no CPU, a call also ends after ``WALL_FACTOR`` times its budget in wall-clock time,
+and the part's calls after ``WALL_FACTOR`` times the part's: a "took too long" error, never
+"too slow".
 
 Forbidden functions at call time (the *tripwire*). A static scan of the student's code cannot
 see every route to a function (``operator.attrgetter("matrix_to_zyz")(rl)``,
@@ -36,9 +40,11 @@ left to the static scan.
 """
 
 _LIMIT = 2000   # at most this many numbers per value: an answer is a few matrices at most
-CALL_BUDGET = 0.5   # seconds per call of a function part
-PART_BUDGET = 3.0   # seconds for all the calls of a function part
+CALL_BUDGET = 0.5   # CPU seconds per call of a function part
+PART_BUDGET = 3.0   # CPU seconds for all the calls of a function part
+WALL_FACTOR = 10    # wall-clock bound = this times the CPU budget (sleeping, blocked code)
 OUT_OF_TIME = "TimeoutError: out of time for this part"
+OUT_OF_WAITING = "TimeoutError: no answer in the part's waiting time"
 
 
 def _rotlib_encode(value, _depth=0):
@@ -80,8 +86,9 @@ def _rotlib_error(exc):
 
 
 def _rotlib_call(fn, args, kwargs, budget):
-    """Call ``fn(*args, **kwargs)`` with an alarm after ``budget`` seconds (main thread only);
-    what it prints is dropped (dozens of test calls would bury the check's one line)."""
+    """Call ``fn(*args, **kwargs)`` with a CPU-time alarm after ``budget`` seconds and a
+    wall-clock one after ``WALL_FACTOR`` times that (main thread only); what it prints is
+    dropped (dozens of test calls would bury the check's one line)."""
     import contextlib
     import io
     with contextlib.redirect_stdout(io.StringIO()):
@@ -91,19 +98,25 @@ def _rotlib_call(fn, args, kwargs, budget):
 def _rotlib_call_quietly(fn, args, kwargs, budget):
     import signal
 
-    def _alarm(signum, frame):
-        raise TimeoutError(f"no answer after {budget:g} s")
+    def _cpu(signum, frame):
+        raise TimeoutError(f"no answer after {budget:g} s of CPU time")
+
+    def _wall(signum, frame):
+        raise TimeoutError(f"no answer after {budget * WALL_FACTOR:g} s of waiting")
 
     try:
-        old = signal.signal(signal.SIGALRM, _alarm)
-    except (ValueError, AttributeError):  # not the main thread, or no SIGALRM: no budget
+        old = (signal.signal(signal.SIGPROF, _cpu), signal.signal(signal.SIGALRM, _wall))
+    except (ValueError, AttributeError):  # not the main thread, or no such signal: no budget
         return fn(*args, **kwargs)
-    signal.setitimer(signal.ITIMER_REAL, budget)
+    signal.setitimer(signal.ITIMER_PROF, budget)
+    signal.setitimer(signal.ITIMER_REAL, budget * WALL_FACTOR)
     try:
         return fn(*args, **kwargs)
     finally:
+        signal.setitimer(signal.ITIMER_PROF, 0)
         signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, old)
+        signal.signal(signal.SIGPROF, old[0])
+        signal.signal(signal.SIGALRM, old[1])
 
 
 def _rotlib_collect(thunk, part, inputs=None, call_kwargs=({},), unpack=False,
@@ -133,13 +146,17 @@ def _rotlib_collect_quietly(thunk, part, inputs, call_kwargs, unpack, budget, to
         return {"part": part, "value": _rotlib_error(exc)}
     if inputs is None or not callable(answer):
         return {"part": part, "value": _rotlib_encode(answer)}
-    outputs, start, tripped = [], time.monotonic(), []
+    outputs, tripped = [], []
+    cpu, wall = time.process_time(), time.monotonic()
     undo = _rotlib_wire_up(forbid, tripped)
     try:
         for x in inputs:
             for kw in call_kwargs:
-                if time.monotonic() - start > total:
+                if time.process_time() - cpu > total:
                     outputs.append({"error": OUT_OF_TIME})
+                    continue
+                if time.monotonic() - wall > total * WALL_FACTOR:
+                    outputs.append({"error": OUT_OF_WAITING})
                     continue
                 try:
                     args = tuple(x) if unpack else (x,)

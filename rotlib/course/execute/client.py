@@ -24,7 +24,7 @@ from jupyter_client.manager import AsyncKernelManager
 from nbclient import NotebookClient
 from nbclient.exceptions import DeadKernelError
 
-from ..checks._collect import PART_BUDGET
+from ..checks._collect import PART_BUDGET, WALL_FACTOR
 from . import isolation, sandbox
 
 MAX_PROBE_OUTPUT = 1 << 20
@@ -119,7 +119,7 @@ class GradingClient(NotebookClient):
         """Wall-clock seconds a cell may run: the cell timeout, and for a probe at least its
         part's wall-clock bound (:mod:`..checks._collect`)."""
         probe = any(c is cell for i, c in enumerate(self.nb.cells) if i in self.probes)
-        return max(self.timeout, PART_BUDGET + PROBE_SLACK) if probe \
+        return max(self.timeout, PART_BUDGET * WALL_FACTOR + PROBE_SLACK) if probe \
             else self.timeout
 
     def _cell_starts(self, cell, cell_index):
