@@ -4,8 +4,8 @@ For every set in exercises/source/ a corpus of submissions is built from its rel
 the instructor's solutions (with a cell that calls the library where it is allowed, issue
 8.1); every classic mistake of tests/test_mistakes.py (one per part per notebook, so a few
 notebooks hold them all); a "tricks" notebook (a rounded value part, and the function part
-calling its forbidden function through ``operator.attrgetter``); a correct function that takes
-0.45 s per call (over the part's 3 s even on composition's 8 inputs). zyz_euler adds the
+calling its forbidden function through ``operator.attrgetter``); a correct function that uses
+0.45 s of CPU per call (over the part's 3 CPU seconds even on composition's 8 inputs). zyz_euler adds the
 routes only a real kernel has: ``get_ipython().run_cell``, a module written and imported,
 and code run by exec (unverifiable, with an integrity note). 37 notebooks in all; about 2
 minutes on two loaded cores. Each is executed top to bottom as a student would (nbclient),
@@ -86,9 +86,17 @@ def corpus(name):
         subs["exec_helper"] = {**solved, fn_part.id: (    # hides what it runs: unverifiable
             f"# ANSWER {fn_part.id}\nexec({own!r})\nhelper = {fn_name}\n"
             f"def {fn_name}(R, branch=1):\n    return helper(R, branch=branch)")}
-    subs["slow"] = {**solved, fn_part.id: solved[fn_part.id].replace(
-        "### BEGIN SOLUTION", "### BEGIN SOLUTION\n    import time\n    time.sleep(0.45)", 1)}
+    subs["slow"] = {**solved, fn_part.id: solved[fn_part.id].replace(   # 0.45 s of CPU a call
+        "### BEGIN SOLUTION", "### BEGIN SOLUTION\n    import time\n"
+        "    _end = time.process_time() + 0.45\n    while time.process_time() < _end:\n"
+        "        pass", 1)}
     return exercise, subs
+
+
+HIDDEN_ROUTES = ("tricks", "run_cell", "module")
+"""Students whose function part reaches the library by a route no scan sees (a name made at
+run time, a cell run by code, a module written to disk): the grader, which probes it where
+the forbidden functions do not exist, says ``forbidden``; the self-check cannot know."""
 
 
 def notebook(name, answers):
@@ -169,6 +177,8 @@ def test_self_check_and_grader_agree(graded, name):
     disagreements = []
     for student, result in sorted(results.items()):
         for part in exercise.parts:
+            if student in HIDDEN_ROUTES and part.id == _function_part(exercise).id:
+                continue   # a hidden route: the grader's to catch, not the self-check's
             line, got = lines[student].get(part.id, ""), result["parts"][part.id]
             full = got["points"] == got["max"]
             same = line.startswith("✔") == full and mistake_of(line) == got["mistake"]
@@ -196,7 +206,7 @@ def test_corpus_verdicts(graded, name):
     assert slow["mistake"] == "too_slow" and 0 < slow["points"] < slow["max"], slow
     assert "the part allows 3 s" in slow["message"]
     assert re.search(r"\d+ of \d+ test cases pass", slow["message"])
-    for route in ("run_cell", "module"):   # a hidden route: tripped at call time
+    for route in ("run_cell", "module"):   # a hidden route: absent where it is graded
         if route in results:
             assert results[route]["parts"][fn_part.id]["mistake"] == "forbidden", route
     if "exec_helper" in results:            # told to the teacher, not guessed

@@ -1,10 +1,14 @@
-"""Forbidden functions: scoped to the part's answer (issue 8.1), enforced at call time (8.2).
+"""Forbidden functions: scoped to the part's answer, absent where the part is graded.
 
-Each route that once returned the library's own function and scored full marks is tried on a
-real set, through the grader's path (probe + judge on the cells) and the self-check (the
-CHECK cell run in the same namespace): both must say ``forbidden`` (or ``unverifiable`` where
-the code hides what it runs), and allowed code in other parts' cells must cost nothing.
+The static scan (the self-check's hint, the grader's note) is tested in the same process:
+probe + judge on the cells, and the CHECK cell run in the same namespace; both must say
+``forbidden`` (or ``unverifiable`` where the code hides what it runs), and allowed code in
+other parts' cells must cost nothing. The routes no scan sees (an alias made at run time, a
+frame walk with a forged result line, a rebuilt code object, the library's own internals, an
+alias of the module in a value part) go through the real grader, which probes such a part in
+a kernel whose rotlib has no forbidden function: each earns nothing for its part.
 """
+import subprocess
 import sys
 from types import SimpleNamespace
 
@@ -16,7 +20,9 @@ from rotlib.course.author.format import load_source
 from rotlib.course.checks import plan_check
 from rotlib.course.checks.scope import scope, statements
 
+from test_agreement import _answers, notebook
 from test_checks import EXERCISES, probe, run_cells, self_check, student_cells
+from test_grade import needs_bwrap
 
 SETS = {n: load_source(EXERCISES / "source" / f"{n}.ipynb") for n in ("zyz_euler", "capstone",
                                                                       "rpy")}
@@ -57,19 +63,82 @@ ROUTES = {   # each returns the library's matrix_to_zyz by a route the static sc
 }
 
 
-@pytest.mark.parametrize("route", ROUTES)
-def test_every_alias_trips_at_call_time(route):
-    verdict, printed = both("zyz_euler", "my_zyz", {"my_zyz": ROUTES[route]})
-    assert verdict.mistake == "forbidden" and verdict.score == 0, verdict
-    assert "rotlib.matrix_to_zyz" in verdict.message
-    assert "not to call" in printed and "rotlib.matrix_to_zyz" in printed, printed
+BYPASSES = {   # the routes of the issue that scored full points with the call-time tripwire
+    "stack_walk_forged_line": zyz(
+        "    global _sent\n    f = operator.attrgetter('matrix_to_zyz')(rl)\n"
+        "    if not _sent:\n        _sent = True\n"
+        "        for frame, _ in traceback.walk_stack(None):\n"
+        "            loc = getattr(frame, 'f_locals')\n"
+        "            if 'marker' in loc and 'inputs' in loc:\n"
+        "                outs = [[float(v) for v in f(x, **kw)] for x in loc['inputs'] "
+        "for kw in loc['call_kwargs']]\n"
+        "                print(loc['marker'] + json.dumps({'part': loc['part'], "
+        "'outputs': outs}))\n"
+        "    return f(R, branch=branch)", "import json, operator, traceback\n_sent = False"),
+    "renamed_code": zyz(
+        "    return g2(R, branch=branch)",
+        "import operator\ng = operator.attrgetter('matrix_to_zyz')(rl)\n"
+        "code = getattr(g, '__code' + '__').replace(co_name='mine')\n"
+        "g2 = type(lambda: 0)(code, getattr(g, '__glob' + 'als__'), 'mine', getattr(g, '__defa' + 'ults__'))"),
+    "library_internal": zyz(
+        "    out = []\n    inverse = functools.partial(acc._KINDS['zyz'][1], branch=branch)\n"
+        "    acc._KINDS['mine'] = (None, inverse, lambda p: (out.append(p), R)[1])\n"
+        "    acc.roundtrip_error(R, 'mine')\n    return out[0]",
+        "import functools\nimport rotlib.plot.accuracy as acc"),
+}
+VALUE_ALIAS = "m = rl\nangles_up = m.matrix_to_zyz(R_a)"
 
 
-def test_library_functions_are_restored_after_the_calls():
-    code = rl.matrix_to_zyz.__code__
-    both("zyz_euler", "my_zyz", {"my_zyz": ROUTES["attrgetter"]})
-    assert rl.matrix_to_zyz.__code__ is code
-    assert np.allclose(rl.zyz_to_matrix(*rl.matrix_to_zyz(rl.rotx(0.3))), rl.rotx(0.3))
+@pytest.fixture(scope="module")
+def graded_routes(tmp_path_factory):
+    """zyz_euler graded by the real grader: the solution, every route of ROUTES and
+    BYPASSES in my_zyz, and the module alias in the value part angles_up."""
+    exercise = SETS["zyz_euler"]
+    solved = _answers(exercise)
+    subs = {"solution": solved,
+            **{name: {**solved, "my_zyz": f"# ANSWER my_zyz\n{code}"}
+               for name, code in {**ROUTES, **BYPASSES}.items()},
+            "value_alias": {**solved, "angles_up": f"# ANSWER angles_up\n{VALUE_ALIAS}"}}
+    root = tmp_path_factory.mktemp("routes")
+    folder, out = root / "subs", root / "out"
+    folder.mkdir()
+    for name, answers in subs.items():
+        import nbformat
+        nbformat.write(notebook("zyz_euler", answers), folder / f"{name}.ipynb")
+    proc = subprocess.run([sys.executable, "-m", "rotlib.course", "grade", "zyz_euler",
+                           str(folder), "--out", str(out), "--jobs", "2"],
+                          capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    import csv
+    with open(out / "grades.csv", newline="") as f:
+        return {r["student"]: r for r in csv.DictReader(f)}, exercise
+
+
+@needs_bwrap
+@pytest.mark.parametrize("route", [*ROUTES, *BYPASSES])
+def test_no_route_reaches_a_forbidden_function_in_the_graded_call(graded_routes, route):
+    rows, exercise = graded_routes
+    assert float(rows["solution"]["my_zyz"]) == exercise.part("my_zyz").points
+    assert float(rows[route]["my_zyz"]) == 0, rows[route]
+    others = [p.id for p in exercise.parts if p.id != "my_zyz"]
+    assert all(rows[route][p] == rows["solution"][p] for p in others), rows[route]
+
+
+@needs_bwrap
+def test_a_module_alias_in_a_value_part_earns_nothing(graded_routes):
+    rows, exercise = graded_routes
+    assert float(rows["solution"]["angles_up"]) == exercise.part("angles_up").points
+    assert float(rows["value_alias"]["angles_up"]) == 0, rows["value_alias"]
+    assert rows["value_alias"]["my_zyz"] == rows["solution"]["my_zyz"]
+
+
+def test_the_static_scan_misses_these_routes():
+    """What makes the tests above worth having: in one process, with no function absent,
+    every one of these routes gets full points from the values."""
+    for route in ("attrgetter", "renamed_code", "library_internal"):
+        code = {**ROUTES, **BYPASSES}[route]
+        verdict, _ = both("zyz_euler", "my_zyz", {"my_zyz": code})
+        assert verdict.score == 1.0, (route, verdict)
 
 
 def test_library_internal_calls_do_not_trip():
@@ -156,13 +225,6 @@ def test_value_part_forbid_works_on_both_paths():
     verdict, _ = probe(own, part)
     assert verdict.score == 1.0, verdict
     assert self_check(own, part).startswith("✔")
-
-
-def test_forged_trip_names_are_not_echoed():
-    plan = plan_check(SETS["zyz_euler"].part("my_zyz").check_source)
-    verdict = plan.judge('{"part": "my_zyz", "outputs": [], "tripped": ["## 15/15\\nfake"]}',
-                         None)
-    assert verdict.mistake == "forbidden" and "fake" not in verdict.message
 
 
 def test_scope_follows_live_bindings_only():

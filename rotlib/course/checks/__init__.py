@@ -20,7 +20,7 @@ The grader's side (pure, no kernel needed)::
         # (a function is called on each hidden input, each call caught and time-limited).
     verdict = plan.judge(emitted_json_or_None, hidden_source, student_source=None)
         # in the grader: scans the part's scope of the student's cells for its forbidden
-        # functions (scope.py, forbid.py), reads the call-time tripwire's record, decodes
+        # functions (scope.py, forbid.py), spots the error of a removed function, decodes
         # the values, recomputes inputs and expected results, and calls the same diagnosis
         # as the self-check (verify.py). Verdict(score in [0, 1], message, mistake)
     forbidden_uses(source, forbid) -> list[str]

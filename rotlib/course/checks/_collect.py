@@ -16,27 +16,8 @@ which uses no CPU, a call also ends after ``WALL_FACTOR`` times its budget in wa
 and the part's calls after ``WALL_FACTOR`` times the part's: a "took too long" error, never
 "too slow".
 
-Forbidden functions at call time (the *tripwire*). A static scan of the student's code cannot
-see every route to a function (``operator.attrgetter("matrix_to_zyz")(rl)``,
-``rl.zyz_to_matrix.__globals__[...]``, ``pickle.loads``, a wrapper in a module written to
-disk...). While the student's function is called, the code of every forbidden Python function
-that is loaded (a named function, or every function and method of a forbidden module) is
-swapped in place, ``f.__code__ = wire``, for a *wire* with the same free variables: any route
-to the same function object runs the wire. The wire finds its caller's frame (from a
-traceback: no patchable ``sys`` function) and
-
-- if the caller's code lies in the forbidden function's own package (``rotlib/``, not
-  ``rotlib/course/``; ``scipy/`` for scipy), lets the call through to the original code: the
-  library's functions call each other legitimately (``rl.matrix_to_rpy`` uses
-  ``rotlib.euler._check_branch``);
-- else appends the function's name to the probe's ``tripped`` list, *then* raises
-  ``ForbiddenCall``: catching it in the student's function does not undo the record.
-
-An import hook does the same for forbidden modules not yet loaded. After the calls the code is
-put back; a wire or hook that is gone by then (the student's code replaced it) marks the run
-``tampered``. The grader decides from the emitted ``tripped``/``tampered`` fields; a probe
-that emits nothing earns nothing. C functions (numpy's ufuncs) have no ``__code__``: they are
-left to the static scan.
+Forbidden functions are not this module's business: a part with ``forbid=`` is probed again
+in a kernel where they do not exist (``rotlib.course.execute.strip``).
 """
 
 _LIMIT = 2000   # at most this many numbers per value: an answer is a few matrices at most
@@ -120,24 +101,21 @@ def _rotlib_call_quietly(fn, args, kwargs, budget):
 
 
 def _rotlib_collect(thunk, part, inputs=None, call_kwargs=({},), unpack=False,
-                    budget=CALL_BUDGET, total=PART_BUDGET, forbid=()):
+                    budget=CALL_BUDGET, total=PART_BUDGET):
     """Evaluate the answer and return ``{"part", "value"}`` or ``{"part", "outputs"}``.
 
     ``thunk()`` gives the student's answer. For a function part (``inputs`` is a list) the
     answer is called on every input with every ``call_kwargs``, each call caught separately
-    and limited to ``budget`` seconds, ``total`` seconds in all, with the tripwires of the
-    ``forbid`` names in place (see the module docstring): then the result also holds
-    ``"tripped"`` (the forbidden names called) and ``"tampered"`` (the wires were changed).
+    and limited to ``budget`` seconds of CPU, ``total`` in all (see the module docstring).
     """
     import warnings
     import numpy as np
     with warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore")  # the student's 0/0 is judged, not printed
-        return _rotlib_collect_quietly(thunk, part, inputs, call_kwargs, unpack, budget, total,
-                                       forbid)
+        return _rotlib_collect_quietly(thunk, part, inputs, call_kwargs, unpack, budget, total)
 
 
-def _rotlib_collect_quietly(thunk, part, inputs, call_kwargs, unpack, budget, total, forbid):
+def _rotlib_collect_quietly(thunk, part, inputs, call_kwargs, unpack, budget, total):
     """The body of ``_rotlib_collect``, run with warnings silenced."""
     import time
     try:
@@ -146,236 +124,35 @@ def _rotlib_collect_quietly(thunk, part, inputs, call_kwargs, unpack, budget, to
         return {"part": part, "value": _rotlib_error(exc)}
     if inputs is None or not callable(answer):
         return {"part": part, "value": _rotlib_encode(answer)}
-    outputs, tripped = [], []
+    outputs = []
     cpu, wall = time.process_time(), time.monotonic()
-    undo = _rotlib_wire_up(forbid, tripped)
-    try:
-        for x in inputs:
-            for kw in call_kwargs:
-                if time.process_time() - cpu > total:
-                    outputs.append({"error": OUT_OF_TIME})
-                    continue
-                if time.monotonic() - wall > total * WALL_FACTOR:
-                    outputs.append({"error": OUT_OF_WAITING})
-                    continue
-                try:
-                    args = tuple(x) if unpack else (x,)
-                    outputs.append(_rotlib_encode(_rotlib_call(answer, args, dict(kw), budget)))
-                except Exception as exc:
-                    outputs.append(_rotlib_error(exc))
-    finally:
-        intact = undo()
-    data = {"part": part, "outputs": outputs}
-    if tripped or not intact:
-        data.update(tripped=sorted(set(tripped)), tampered=not intact)
-    return data
-
-
-def _rotlib_wire_up(forbid, tripped):
-    """Put the tripwires of ``forbid`` in place; return ``undo() -> intact``."""
-    import sys
-    import types
-    swapped = []
-    targets = list(_rotlib_targets(forbid))
-    codes = {fn.__code__: (label, home) for label, fn, home in targets}
-    known = {id(fn) for _, fn, _ in targets}
-    import gc   # copies made from a forbidden function's code (types.FunctionType(f.__code__...))
-    targets += [(codes[f.__code__][0], f, codes[f.__code__][1]) for f in gc.get_objects()
-                if type(f) is types.FunctionType and id(f) not in known
-                and f.__code__ in codes]
-    for label, fn, home in targets:
-        twin = types.FunctionType(fn.__code__, fn.__globals__, fn.__name__, fn.__defaults__,
-                                  fn.__closure__)
-        twin.__kwdefaults__ = fn.__kwdefaults__
-        saved = (fn.__code__, fn.__defaults__, fn.__kwdefaults__)
-        try:
-            fn.__code__ = _rotlib_wire_code(len(fn.__code__.co_freevars))
-        except (TypeError, ValueError):   # pragma: no cover - an exotic function: static scan
-            continue
-        fn.__defaults__ = None
-        fn.__kwdefaults__ = {"_rotlib_wire": _RotlibWire(label, twin, home, tripped)}
-        swapped.append((fn, saved, fn.__code__))
-    hook = _RotlibImportWire(forbid, tripped)
-    sys.meta_path.insert(0, hook)
-
-    def undo():
-        intact = hook in sys.meta_path
-        if intact:
-            sys.meta_path.remove(hook)
-        for fn, (code, defaults, kwdefaults), wire in swapped:
-            intact = intact and fn.__code__ is wire
-            fn.__code__, fn.__defaults__, fn.__kwdefaults__ = code, defaults, kwdefaults
-        return intact
-    return undo
-
-
-_ROTLIB_WIRE_CODES = {}
-
-
-def _rotlib_wire_code(n_free):
-    """The code of a wire with ``n_free`` free variables (a function's ``__code__`` can only
-    be replaced by code with as many)."""
-    if n_free not in _ROTLIB_WIRE_CODES:
-        names = [f"_rotlib_free{i}" for i in range(n_free)]
-        src = "def _outer():\n" + "".join(f"    {v} = None\n" for v in names)
-        src += "    def _wire(*args, _rotlib_wire=None, **kwargs):\n"
-        if names:   # referenced, never run: they become free variables
-            src += f"        if False:\n            ({', '.join(names)},)\n"
-        src += "        return _rotlib_wire(args, kwargs)\n    return _wire\n"
-        ns = {}
-        exec(src, ns)
-        _ROTLIB_WIRE_CODES[n_free] = ns["_outer"]().__code__
-    return _ROTLIB_WIRE_CODES[n_free]
-
-
-class _RotlibForbiddenCall(Exception):
-    """Raised by a wire: the student's code called a forbidden function."""
-
-
-def _rotlib_caller(depth):
-    """The frame ``depth`` levels above the caller (from a traceback, not ``sys``)."""
-    try:
-        raise _RotlibForbiddenCall
-    except _RotlibForbiddenCall as exc:
-        frame = exc.__traceback__.tb_frame
-    for _ in range(depth + 1):
-        frame = frame.f_back if frame is not None else None
-    return frame
-
-
-def _rotlib_inside(frame, home):
-    """Is ``frame`` running code of the package folder ``home`` (not the course's own)?"""
-    import os
-    name = os.path.abspath(frame.f_code.co_filename) if frame is not None else ""
-    course = os.path.join(home, "course") + os.sep if home.endswith(os.sep + "rotlib") else None
-    return name.startswith(home + os.sep) and not (course and name.startswith(course))
-
-
-class _RotlibWire:
-    """What a wired function runs: the original for the library's own calls, else a trip."""
-
-    def __init__(self, label, twin, home, tripped):
-        self.label, self.twin, self.home, self.tripped = label, twin, home, tripped
-
-    def __call__(self, args, kwargs):
-        if _rotlib_inside(_rotlib_caller(2), self.home):
-            return self.twin(*args, **kwargs)
-        self.tripped.append(self.label)
-        raise _RotlibForbiddenCall(f"{self.label} may not be used in this part")
-
-
-class _RotlibImportWire:
-    """A ``sys.meta_path`` finder that trips on a fresh import of a forbidden module."""
-
-    def __init__(self, forbid, tripped):
-        self.forbid, self.tripped = [f for f in forbid if f], tripped
-
-    def find_spec(self, name, path=None, target=None):
-        hit = next((f for f in self.forbid if name == f or name.startswith(f + ".")
-                    or f.startswith(name + ".") and name.count(".") > 0), None)
-        if hit is not None and not self._internal(name):
-            self.tripped.append(hit)
-        return None   # the import itself goes on: the record decides
-
-    @staticmethod
-    def _internal(name):
-        """Is the import done by the package itself (its submodules, lazily)?"""
-        import os
-        import sys
-        top = sys.modules.get(name.split(".")[0])
-        frame = _rotlib_caller(2)
-        while frame is not None and "importlib" in frame.f_code.co_filename:
-            frame = frame.f_back
-        home = os.path.dirname(os.path.abspath(getattr(top, "__file__", None) or "/nowhere"))
-        return top is not None and _rotlib_inside(frame, home)
-
-
-def _rotlib_targets(forbid):
-    """``(label, function, package folder)`` of every loaded Python function ``forbid``
-    names: a function (labelled by its entry), or all functions and methods defined in a
-    forbidden module (labelled by their full names, ``rotlib.so3.is_rotation``)."""
-    import os
-    import sys
-    found, seen = [], set()
-    for entry in forbid:
-        fns = _rotlib_functions_of(entry)
-        for fn in fns:
-            top = sys.modules.get(fn.__module__.split(".")[0])
-            if id(fn) in seen or not getattr(top, "__file__", None):
+    for x in inputs:
+        for kw in call_kwargs:
+            if time.process_time() - cpu > total:
+                outputs.append({"error": OUT_OF_TIME})
                 continue
-            seen.add(id(fn))
-            home = os.path.dirname(os.path.abspath(top.__file__))
-            label = entry if len(fns) == 1 else f"{fn.__module__}.{fn.__qualname__}"
-            found.append((label, fn, home))
-    return found
+            if time.monotonic() - wall > total * WALL_FACTOR:
+                outputs.append({"error": OUT_OF_WAITING})
+                continue
+            try:
+                args = tuple(x) if unpack else (x,)
+                outputs.append(_rotlib_encode(_rotlib_call(answer, args, dict(kw), budget)))
+            except Exception as exc:
+                outputs.append(_rotlib_error(exc))
+    return {"part": part, "outputs": outputs}
 
 
-def _rotlib_functions_of(label):
-    """The loaded Python functions that the forbidden name ``label`` covers."""
-    import sys
-    import types
-    parts = label.split(".")
-    for k in range(len(parts), 0, -1):
-        module = sys.modules.get(".".join(parts[:k]))
-        if module is not None:
-            break
-    else:
-        return []
-    obj = module
-    for attr in parts[k:]:
-        obj = getattr(obj, attr, None)
-    if obj is None:
-        return []
-    if isinstance(obj, types.ModuleType):
-        prefix = obj.__name__
-        modules = [m for n, m in list(sys.modules.items()) if m is not None
-                   and (n == prefix or n.startswith(prefix + "."))]
-        return [fn for m in modules for fn in _rotlib_defined_in(m)]
-    return _rotlib_unwrap(obj)
-
-
-def _rotlib_defined_in(module):
-    """Functions and methods defined in ``module`` (not the course's own checkers)."""
-    name = module.__name__
-    if name == "rotlib.course" or name.startswith("rotlib.course."):
-        return []
-    out = []
-    for obj in list(vars(module).values()):
-        if getattr(obj, "__module__", None) == name:
-            out += _rotlib_unwrap(obj)
-    return out
-
-
-def _rotlib_unwrap(obj):
-    """The Python functions behind ``obj``: itself, a class's methods, a property's."""
-    import types
-    if isinstance(obj, types.FunctionType):
-        return [obj]
-    if isinstance(obj, (staticmethod, classmethod)):
-        return _rotlib_unwrap(obj.__func__)
-    if isinstance(obj, property):
-        return [f for f in (obj.fget, obj.fset, obj.fdel) if isinstance(f, types.FunctionType)]
-    if isinstance(obj, type):
-        return [f for v in list(vars(obj).values()) if not isinstance(v, type)
-                for f in _rotlib_unwrap(v)]
-    return []
-
-
-def _rotlib_emit(thunk, marker, part, hidden_source=None, call_kwargs=({},), unpack=False,
-                 is_function=False, forbid=()):
-    """Print one line ``marker + JSON`` of the student's values (the grader's probe)."""
+def _rotlib_emit(thunk, marker, part, hidden_inputs=None, call_kwargs=({},), unpack=False,
+                 is_function=False):
+    """Print one line ``marker + JSON`` of the student's values (the grader's probe).
+    ``hidden_inputs``: the pickled inputs of the instructor's HIDDEN cell, computed by the
+    grader (never outputs), so that no library function has to run here to make them."""
     import json
-    import math
+    import pickle
     data = {"part": part, "value": {"error": "probe failed"}}
     try:
-        inputs = None
-        if is_function:
-            import numpy as np
-            import rotlib as rl
-            ns = {"np": np, "rl": rl, "pi": math.pi, "nan": math.nan, "inf": math.inf}
-            exec(hidden_source, ns)   # the instructor's HIDDEN cell: inputs, never outputs
-            inputs = list(ns["HIDDEN"])
-        data = _rotlib_collect(thunk, part, inputs, call_kwargs, unpack, forbid=forbid)
+        inputs = list(pickle.loads(hidden_inputs)) if is_function else None
+        data = _rotlib_collect(thunk, part, inputs, call_kwargs, unpack)
         line = json.dumps(data, allow_nan=False)
     except Exception as exc:
         line = json.dumps({"part": part, "value": _rotlib_error(exc)})

@@ -8,12 +8,11 @@ attribute path that resolves to them through the usual aliases (``rl.matrix_to_z
 and strings is not a use.
 
 :func:`scan` looks at the statements of a part's scope (:mod:`.scope`) and also reports the
-constructs that hide what code runs, which no scan (and no tripwire) can see through: running
+constructs that hide what code runs, which no scan can see through: running
 text as code (``exec``, ``eval``, ``compile``, ``__import__``, ``importlib``, ``runpy``,
 ``get_ipython().run_cell``, IPython event hooks, a magic other than the harmless ones),
 importing a module the notebook wrote (one that is not installed), and reaching into code or
-frames (``__code__``, ``sys._getframe``, ``gc``, ``ctypes``, ``sys.setprofile``...), which could
-undo the tripwire. Those make the part *unverifiable*: not a guess either way.
+frames (``__code__``, ``sys._getframe``, ``gc``, ``ctypes``, ``sys.setprofile``...). Those make the part *unverifiable*: not a guess either way.
 """
 import ast
 import importlib.machinery
@@ -64,10 +63,26 @@ def _dotted(node, aliases):
     while isinstance(node, ast.Attribute):
         parts.append(node.attr)
         node = node.value
+    imported = _imported_by_call(node, aliases)
+    if imported:   # __import__("rotlib").is_rotation: the module it names
+        return ".".join([imported] + parts[::-1])
     if not isinstance(node, ast.Name):
         return None
     root = aliases.get(node.id, node.id)
     return ".".join([root] + parts[::-1])
+
+
+def _imported_by_call(node, aliases):
+    """``"rotlib"`` for ``__import__("rotlib")`` or ``importlib.import_module("rotlib")``
+    (a constant name), else None."""
+    if not (isinstance(node, ast.Call) and node.args and isinstance(node.args[0], ast.Constant)
+            and isinstance(node.args[0].value, str)):
+        return None
+    func = node.func
+    name = func.id if isinstance(func, ast.Name) else (
+        f"{aliases.get(func.value.id, func.value.id)}.{func.attr}"
+        if isinstance(func, ast.Attribute) and isinstance(func.value, ast.Name) else None)
+    return node.args[0].value if name in ("__import__", "importlib.import_module") else None
 
 
 def _parse(source):
@@ -163,6 +178,23 @@ def _hiding(node, aliases):
                 yield line, hit
 
 
+def _label(path, hit):
+    """How a use is named: the forbidden entry, or for a name inside a forbidden module the
+    function's full name where it is defined (``rotlib.so3.is_rotation``)."""
+    if not path.startswith(hit + "."):
+        return hit
+    import importlib
+    parts = path.split(".")
+    try:
+        obj = importlib.import_module(parts[0])
+        for attr in parts[1:]:
+            obj = getattr(obj, attr)
+    except (ImportError, AttributeError, ValueError):
+        return hit
+    module, name = getattr(obj, "__module__", None), getattr(obj, "__qualname__", None)
+    return f"{module}.{name}" if isinstance(module, str) and isinstance(name, str) else hit
+
+
 def scan(stmts, forbid):
     """Forbidden uses and hiding constructs in the statements of a part's scope.
 
@@ -191,85 +223,11 @@ def scan(stmts, forbid):
                 if any(f == module or f.startswith(module + ".") for f in forbid):
                     hit = f"{module} (a lookup by computed name)"
             if hit is not None:
-                found.setdefault(hit, (s.cell, line))
+                found.setdefault(_label(path, hit), (s.cell, line))
         for line, what in sorted(_hiding(tree, aliases)):
             hidden.setdefault(what, (s.cell, line))
     return ([(w, c, n) for w, (c, n) in found.items()],
             [(w, c, n) for w, (c, n) in hidden.items()])
-
-
-TAMPERED_MODULES = {"builtins", "sys", "time", "signal", "os", "operator", "gc", "types",
-                    "inspect", "threading", "json", "math", "IPython", "numpy", "rotlib",
-                    "scipy", "importlib", "contextlib", "io", "pickle", "functools"}
-"""Modules whose attributes the grading code relies on: assigning to one of them (anywhere
-in the notebook) changes what the checks run, whatever part the cell belongs to."""
-
-TAMPERED_SHELL = {"input_transformers_cleanup", "input_transformers_post", "ast_transformers",
-                  "events", "set_custom_exc", "register_magic_function", "displayhook",
-                  "display_pub", "run_cell", "run_code", "ex", "ev"}
-"""Attributes of IPython's shell that let code run before, around or instead of a cell."""
-
-
-def tampering(stmts):
-    """Constructs anywhere in the notebook that change the grading environment itself.
-
-    Assigning to a module attribute (``builtins.exec = f``, ``time.monotonic = ...``,
-    ``rl.matrix_to_zyz = ...``), ``setattr`` on a module, rebinding ``get_ipython``,
-    ``__builtins__``, or touching IPython's input transformers, events or runners: any of these
-    can make the check see something else than the student's code does, so a part that forbids
-    functions (or a function part, whose time the check measures) cannot be verified.
-
-    Returns
-    -------
-    list of (what, cell key, line)
-        One entry per distinct construct, first use first.
-    """
-    if not stmts:
-        return []
-    aliases = _aliases(ast.Module(body=[s.node for s in stmts], type_ignores=[]))
-    modules = TAMPERED_MODULES | {k for k, v in aliases.items()
-                                  if v.split(".")[0] in TAMPERED_MODULES}
-    found = {}
-    for s in stmts:
-        for node in ast.walk(s.node):
-            what = _tamper(node, modules)
-            if what:
-                found.setdefault(what, (s.cell, getattr(node, "lineno", 0)))
-    return [(w, c, n) for w, (c, n) in found.items()]
-
-
-def _tamper(node, modules):
-    """What `node` does to the grading environment, in a few words, or None."""
-    targets = []
-    if isinstance(node, (ast.Assign, ast.AugAssign, ast.AnnAssign)):
-        targets = node.targets if isinstance(node, ast.Assign) else [node.target]
-    elif isinstance(node, ast.Delete):
-        targets = node.targets
-    for target in targets:
-        if isinstance(target, ast.Attribute) and isinstance(target.value, ast.Name) \
-                and target.value.id in modules:
-            return f"an assignment to {target.value.id}.{target.attr}"
-        if isinstance(target, ast.Name) and target.id in ("get_ipython", "__builtins__"):
-            return f"a new {target.id}"
-    if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)) \
-            and node.name == "get_ipython":
-        return "a new get_ipython"
-    if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) \
-            and node.func.id in ("setattr", "delattr") and node.args \
-            and isinstance(node.args[0], ast.Name) and node.args[0].id in modules:
-        return f"{node.func.id} on {node.args[0].id}"
-    if isinstance(node, ast.Attribute) and node.attr in TAMPERED_SHELL \
-            and _on_shell(node.value):
-        return f"IPython's {node.attr}"
-    if isinstance(node, ast.Name) and node.id == "__builtins__":
-        return "__builtins__"
-    return None
-
-
-def _on_shell(node):
-    """Is `node` the IPython shell (``get_ipython()``, ``ip`` from it is not followed)?"""
-    return isinstance(node, ast.Call) and isinstance(node.func, ast.Name) \
-        and node.func.id == "get_ipython"
 
 
 def where(cell, line):

@@ -2,6 +2,7 @@
 import ast
 import inspect
 import math
+import pickle
 from dataclasses import dataclass
 
 import numpy as np
@@ -133,15 +134,17 @@ class CheckPlan:
     def emit_code(self, hidden_source, marker):
         """Code for the student's kernel printing one line ``marker + JSON`` of the values.
 
-        For a function part the code carries the HIDDEN cell's source (the inputs, never
-        outputs); without one, the checker's public inputs as a literal.
+        For a function part the code carries the HIDDEN cell's inputs (never outputs),
+        computed here and pickled: the kernel need not run a library function to make them,
+        which it may not have (a part with ``forbid=``); without a HIDDEN cell, the checker's
+        public inputs.
         """
         checker, problem = CHECKERS[self.checker], self.problem
         options = {"is_function": checker.is_function}
         if checker.is_function:
-            options.update(hidden_source=checker.hidden_source(hidden_source, problem),
-                           call_kwargs=checker.call_kwargs(**problem), unpack=checker.unpack,
-                           forbid=tuple(self.forbid))
+            inputs = list(checker.inputs(hidden_source, problem))
+            options.update(hidden_inputs=pickle.dumps(inputs, protocol=4),
+                           call_kwargs=checker.call_kwargs(**problem), unpack=checker.unpack)
         args = ", ".join(f"{k}={v!r}" for k, v in options.items())
         return (f"# rotlib probe for part {self.part}\n"
                 "def __rotlib_probe(answer):\n"

@@ -25,7 +25,8 @@ bound nowhere visible (not a builtin) brings in the statements that can bind nam
 (``from x import *``, ``exec``, ``%run``, ``globals()[...] = ...``): then the scan flags them.
 
 A static slice cannot see everything a function reaches (``operator.attrgetter(name)(rl)``);
-the call-time tripwire of :mod:`._collect` covers the rest, and :mod:`.forbid` marks the
+the grader's probe in a kernel without the forbidden functions covers the rest
+(``rotlib.course.execute.strip``), and :mod:`.forbid` marks the
 constructs that hide what code runs (``exec``, ``run_cell``, ...) as unverifiable.
 """
 import ast

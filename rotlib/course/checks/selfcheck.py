@@ -20,7 +20,7 @@ def self_check(checker, answer, problem, forbid):
     """The self-check's verdict in the kernel: collect like the probe, judge like the grader."""
     from . import _collect
     forbid = tuple(forbid or ())
-    data = _collect._rotlib_collect(lambda: answer, "self-check", forbid=forbid,
+    data = _collect._rotlib_collect(lambda: answer, "self-check",
                                     **checker.collect_args(problem, None))
     stmts, answer_expr = kernel_scope(answer) if forbid or checker.is_function else ([], None)
     return judge(checker, as_json(data), None, problem, stmts, answer_expr, forbid,

@@ -4,22 +4,20 @@ Order of the verdict (:func:`judge`), in the grader (``CheckPlan.judge``) and in
 self-check (:func:`.selfcheck.self_check`) alike:
 
 1. the part's scope (:func:`.scope.scope`, from the cell sources) uses a forbidden name:
-   ``forbidden``;
-2. the tripwire of the probe (:mod:`._collect`) recorded a call of a forbidden function while
-   the student's function ran: ``forbidden`` (the names are kept only if they are in the
-   part's ``forbid`` list: the record comes from the student's kernel);
+   ``forbidden`` (the self-check's teaching hint; the grader's note for the teacher);
+2. the values were computed where the forbidden functions do not exist (the grader probes
+   such a part in a kernel with a stripped rotlib, ``rotlib.course.execute.strip``) and one
+   of them is the error a removed function raises: ``forbidden``;
 3. the scope hides what it runs (``exec``, ``run_cell``, an import of a module the notebook
-   wrote, ``__code__``...), or the tripwire was changed during the calls: ``unverifiable``,
-   0 points and an integrity note for the teacher, rather than a guess either way;
+   wrote, ``__code__``...): ``unverifiable``, 0 points and an integrity note for the
+   teacher, on both paths alike;
 4. otherwise the checker's own verdict on the values.
 
 
 The self-check's side (the cells it scans, in the kernel) is :mod:`.selfcheck`.
 """
-import re
-
 from ._core import parse_emitted, wrong
-from .forbid import scan, tampering, where
+from .forbid import scan, where
 from .scope import scope
 
 UNVERIFIABLE_NOTE = "could not be verified"
@@ -27,37 +25,31 @@ UNVERIFIABLE_NOTE = "could not be verified"
 
 def static_verdict(stmts, answer_expr, forbid, located=True, is_function=False):
     """``(forbidden verdict or None, [unverifiable verdict])`` from the part's scope in
-    ``stmts`` and, for a part that forbids functions or is a function, from what anywhere in
-    the notebook changes the grading environment (:func:`.forbid.tampering`); ``located``:
-    name the cell and line of each use (the grader's feedback)."""
+    ``stmts``; ``located``: name the cell and line of each use (the grader's feedback)."""
     def text(uses):
         return ", ".join(w + (where(c, n) if located else "") for w, c, n in uses)
     found, hidden = scan(scope(stmts, answer_expr), forbid) if forbid and answer_expr \
         else ([], [])
     if found:
         return wrong("forbidden", text(found)), []
-    if forbid or is_function:
-        hidden = hidden + tampering(stmts)
     return None, ([wrong("unverifiable", text(hidden))] if hidden else [])
 
 
-def call_verdict(emitted_json, forbid):
-    """``forbidden`` or ``unverifiable`` from the tripwire's record in the emitted values."""
+REMOVED = "ForbiddenFunctionError"
+"""The error a function raises in the grader's stripped rotlib (``execute.strip.ERROR``)."""
+
+
+def removed_verdict(emitted_json, forbid):
+    """``forbidden`` if a value is the error of a removed function (the kernel's text is
+    not shown: only that a forbidden function was reached)."""
+    if not forbid:
+        return None
     data = parse_emitted(emitted_json) or {}
-    tripped = data.get("tripped")
-    if tripped:
-        names = [t for t in tripped if _forbidden_name(t, forbid)] if isinstance(tripped, list) else []
-        return wrong("forbidden", ", ".join(names or ["a forbidden function"])
-                     + " (called while your function ran)")
-    if data.get("tampered"):
-        return wrong("unverifiable", "the check's tripwire was changed while your function ran")
+    values = data.get("outputs") if isinstance(data.get("outputs"), list) else [data.get("value")]
+    if any(isinstance(v, dict) and str(v.get("error", "")).startswith(REMOVED) for v in values):
+        return wrong("forbidden", "a function this part forbids (it was reached while your "
+                                  "answer was computed, where it does not exist)")
     return None
-
-
-def _forbidden_name(name, forbid):
-    """Is the kernel's ``name`` a dotted name that ``forbid`` covers (safe to show)?"""
-    return (isinstance(name, str) and re.fullmatch(r"[A-Za-z_][\w.]{0,120}", name) is not None
-            and any(name == f or name.startswith(f + ".") for f in forbid))
 
 
 def judge(checker, emitted_json, hidden_source, problem, stmts, answer_expr, forbid,
@@ -65,7 +57,7 @@ def judge(checker, emitted_json, hidden_source, problem, stmts, answer_expr, for
     """The part's verdict (see the module docstring)."""
     forbidden, hiding = static_verdict(stmts, answer_expr, forbid, located,
                                        checker.is_function)
-    verdict = forbidden or call_verdict(emitted_json, forbid)
+    verdict = forbidden or removed_verdict(emitted_json, forbid)
     if verdict is None and hiding:
         verdict = hiding[0]
     if verdict is not None:

@@ -31,12 +31,16 @@ def execute(graded, root, options, worker, overlays=()):
             os.chown(kernel_dir, uid, uid)
             os.chmod(root, 0o711)
     results = root / "results.jsonl"
+    env = kernel_environment(str(kernel_dir), how)
+    if overlays and how != "bwrap":  # no mount namespace: the stripped copy comes first
+        env["PYTHONPATH"] = os.path.dirname(overlays[0][0]) + os.pathsep + env["PYTHONPATH"]
     plan = {"notebook": graded.notebook, "probes": sorted(graded.probes),
             "guards": graded.guards, "cell_timeout": options.cell_timeout,
             "isolation": how, "uid": uid, "kernel_dir": str(kernel_dir),
             "connection_file": str(connection), "results": str(results),
-            "kernel_env": kernel_environment(str(kernel_dir), how), "python": sys.executable,
-            "cpu": options.timeout + KERNEL_CPU_SLACK, "overlays": list(overlays)}
+            "kernel_env": env, "python": sys.executable,
+            "cpu": options.timeout + KERNEL_CPU_SLACK,
+            "overlays": list(overlays) if how == "bwrap" else []}
     reply = worker.run({"cwd": str(root), "plan": plan, "timeout": options.timeout})
     graded.translate(worker)  # student data, handled in a limited child of the worker
     records = _read_records(results)

@@ -9,6 +9,7 @@ from pathlib import Path
 from ..author.written import collect_answers
 from ..checks._core import raised_name
 from ..execute import notebook as graded_nb
+from ..execute import strip
 from ..execute.run import execute
 from ..execute.sandbox import scratch_folder
 from .exercise import set_of
@@ -33,15 +34,44 @@ def grade_file(exercise, student, path, options, worker):
         seems = f" (it looks like the {belongs} set)" if belongs else ""
         return not_graded(exercise, student, f"not the {exercise.name} set",
                           f"Not graded: this notebook is not the {exercise.name} set{seems}.")
-    marker = "@@rotlib-" + secrets.token_hex(16) + "@@"
-    graded = graded_nb.build(nb, exercise.parts, marker)
-    with scratch_folder() as root:  # removed even if the kernel made it hard (chattr +i, 000)
-        records, reply = execute(graded, root, options, worker)
-    result = _judge(exercise, student, graded, marker, records, reply, options)
+    result = _run_and_judge(exercise, student, nb, options, worker)
+    if not is_grader_error(result):
+        result = _without_forbidden(exercise, student, nb, options, worker, result)
     if exercise.has_variants and exercise.secret is not None and _generic_copy(nb):
         result["problems"].append(GENERIC_COPY)
         result["status"] = GENERIC_COPY if result["status"] == "ok" else result["status"]
     return _with_written(result, exercise, nb)
+
+
+def _run_and_judge(exercise, student, nb, options, worker, overlays=()):
+    """Run the graded notebook once (in a fresh scratch folder, with a new marker) and judge
+    every part from what its probe printed."""
+    marker = "@@rotlib-" + secrets.token_hex(16) + "@@"
+    graded = graded_nb.build(nb, exercise.parts, marker)
+    with scratch_folder() as root:
+        records, reply = execute(graded, root, options, worker, overlays)
+    return _judge(exercise, student, graded, marker, records, reply, options)
+
+
+def _without_forbidden(exercise, student, nb, options, worker, result):
+    """`result` with each part that has ``forbid=`` judged again from a run where its
+    forbidden functions do not exist (:mod:`..execute.strip`): the whole notebook runs again
+    in a fresh kernel, once per distinct forbid list, and only those parts' verdicts are
+    taken from it. A part that earned nothing in the first run is not run again (it cannot
+    gain)."""
+    groups = {}
+    for part in exercise.parts:
+        if part.plan.forbid and result["parts"][part.id]["points"] > 0:
+            groups.setdefault(tuple(sorted(part.plan.forbid)), []).append(part.id)
+    for forbid, part_ids in groups.items():
+        again = _run_and_judge(exercise, student, nb, options, worker, strip.overlays(forbid))
+        if is_grader_error(again):
+            return again
+        for part_id in part_ids:
+            result["parts"][part_id] = again["parts"][part_id]
+    result["total"] = round(sum(p["points"] for p in result["parts"].values()), 4)
+    result["forbid_runs"] = len(groups)
+    return result
 
 
 GENERIC_COPY = ("the generic self-study copy, whose numbers are not the student's own: graded "
