@@ -15,6 +15,7 @@ kernel's writable space, the cleanup of scratch folders and the kernel-uid locks
 of their own.
 """
 import csv
+import json
 import os
 import shutil
 import subprocess
@@ -427,3 +428,39 @@ def test_a_planted_kernel_uid_folder_is_not_used(tmp_path):
     planted.chmod(0o700)
     assert subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
                           text=True, check=True, timeout=60).stdout.strip() == str(planted)
+
+
+WATCH_IMPORTS = """\
+import sys
+class _Watch:
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in ("pytest", "_pytest", "nbval", "pluggy"):
+            with open({log!r}, "a") as f:
+                f.write(name + "\\n")
+        return None
+sys.meta_path.insert(0, _Watch())
+"""
+
+
+def test_grading_imports_neither_pytest_nor_nbval(tmp_path):
+    """pytest and nbval validate the course's notebooks; grading a class uses neither, in
+    the grader's process or in its workers (every Python started with the grader's path
+    logs such an import: a sitecustomize)."""
+    source, subs, out = tmp_path / "tiny.ipynb", tmp_path / "subs", tmp_path / "out"
+    subs.mkdir()
+    nbformat.write(source_notebook(), source)
+    nbformat.write(solved(), subs / "alice.ipynb")
+    nbformat.write(release_notebook(), subs / "bob.ipynb")
+    hooks, log = tmp_path / "hooks", tmp_path / "imports.log"
+    hooks.mkdir()
+    (hooks / "sitecustomize.py").write_text(WATCH_IMPORTS.format(log=str(log)))
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        filter(None, [str(hooks), str(PROJECT), os.environ.get("PYTHONPATH")]))}
+    proc = subprocess.run([sys.executable, "-m", "rotlib.course", "grade", "tiny", str(subs),
+                           "--out", str(out), "--source", str(source), "--unsafe"],
+                          capture_output=True, text=True, timeout=300, env=env)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert not log.exists(), log.read_text()
+    with open(out / "grades.csv", newline="") as f:
+        assert {r["student"]: r["total"] for r in csv.DictReader(f)} == {"alice": "5",
+                                                                        "bob": "0"}
