@@ -69,7 +69,8 @@ def _unimportable(base, name):
     folder = os.path.join(base, top)
     os.makedirs(folder, exist_ok=True)
     with open(os.path.join(folder, "__init__.py"), "w", encoding="utf-8") as f:
-        f.write(f"raise ImportError({name + ' may not be used in this part'!r})\n")
+        f.write(f"raise type({ERROR!r}, (ImportError,), {{}})"
+                f"({name + ' may not be used in this part'!r})\n")
     return folder
 
 

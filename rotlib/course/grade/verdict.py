@@ -34,7 +34,7 @@ def grade_file(exercise, student, path, options, worker):
         seems = f" (it looks like the {belongs} set)" if belongs else ""
         return not_graded(exercise, student, f"not the {exercise.name} set",
                           f"Not graded: this notebook is not the {exercise.name} set{seems}.")
-    result = _run_and_judge(exercise, student, nb, options, worker)
+    result, _ = _run_and_judge(exercise, student, nb, options, worker)
     if not is_grader_error(result):
         result = _without_forbidden(exercise, student, nb, options, worker, result)
     if exercise.has_variants and exercise.secret is not None and _generic_copy(nb):
@@ -45,32 +45,52 @@ def grade_file(exercise, student, path, options, worker):
 
 def _run_and_judge(exercise, student, nb, options, worker, overlays=()):
     """Run the graded notebook once (in a fresh scratch folder, with a new marker) and judge
-    every part from what its probe printed."""
+    every part from what its probe printed; also say whether anything in the run reached a
+    removed function (a cell or a probe met :data:`..execute.strip.ERROR`)."""
     marker = "@@rotlib-" + secrets.token_hex(16) + "@@"
     graded = graded_nb.build(nb, exercise.parts, marker)
     with scratch_folder() as root:
         records, reply = execute(graded, root, options, worker, overlays)
-    return _judge(exercise, student, graded, marker, records, reply, options)
+    touched = any(r.get("ename") == strip.ERROR or strip.ERROR in (r.get("stdout") or "")
+                  for r in records)
+    return _judge(exercise, student, graded, marker, records, reply, options), touched
 
 
 def _without_forbidden(exercise, student, nb, options, worker, result):
     """`result` with each part that has ``forbid=`` judged again from a run where its
     forbidden functions do not exist (:mod:`..execute.strip`): the whole notebook runs again
-    in a fresh kernel, once per distinct forbid list, and only those parts' verdicts are
-    taken from it. A part that earned nothing in the first run is not run again (it cannot
-    gain)."""
+    in a fresh kernel and only those parts' verdicts are taken from it. A part that earned
+    nothing in the first run is not run again (it cannot gain).
+
+    First one run without the union of those parts' forbid lists; if nothing in it reached a
+    removed function, it stands for every such part (no part lost a function it may use:
+    none was called). Else each distinct forbid list gets a run of its own, so that a
+    function allowed in one part is never missing there."""
     groups = {}
     for part in exercise.parts:
         if part.plan.forbid and result["parts"][part.id]["points"] > 0:
             groups.setdefault(tuple(sorted(part.plan.forbid)), []).append(part.id)
-    for forbid, part_ids in groups.items():
-        again = _run_and_judge(exercise, student, nb, options, worker, strip.overlays(forbid))
+    runs = 0
+    if len(groups) > 1:
+        union = tuple(sorted({f for forbid in groups for f in forbid}))
+        again, touched = _run_and_judge(exercise, student, nb, options, worker,
+                                        strip.overlays(union))
+        runs += 1
         if is_grader_error(again):
             return again
-        for part_id in part_ids:
-            result["parts"][part_id] = again["parts"][part_id]
+        if not touched:
+            for part_ids in groups.values():
+                result["parts"].update({p: again["parts"][p] for p in part_ids})
+            groups = {}
+    for forbid, part_ids in groups.items():
+        again, _ = _run_and_judge(exercise, student, nb, options, worker,
+                                  strip.overlays(forbid))
+        runs += 1
+        if is_grader_error(again):
+            return again
+        result["parts"].update({p: again["parts"][p] for p in part_ids})
     result["total"] = round(sum(p["points"] for p in result["parts"].values()), 4)
-    result["forbid_runs"] = len(groups)
+    result["forbid_runs"] = runs
     return result
 
 
