@@ -9,6 +9,7 @@ from pathlib import Path
 from ..author.written import collect_answers
 from ..checks._core import raised_name
 from ..execute import notebook as graded_nb
+from ..execute import strip
 from ..execute.run import execute
 from ..execute.sandbox import scratch_folder
 from .exercise import set_of
@@ -33,15 +34,64 @@ def grade_file(exercise, student, path, options, worker):
         seems = f" (it looks like the {belongs} set)" if belongs else ""
         return not_graded(exercise, student, f"not the {exercise.name} set",
                           f"Not graded: this notebook is not the {exercise.name} set{seems}.")
-    marker = "@@rotlib-" + secrets.token_hex(16) + "@@"
-    graded = graded_nb.build(nb, exercise.parts, marker)
-    with scratch_folder() as root:  # removed even if the kernel made it hard (chattr +i, 000)
-        records, reply = execute(graded, root, options, worker)
-    result = _judge(exercise, student, graded, marker, records, reply, options)
+    result, _ = _run_and_judge(exercise, student, nb, options, worker)
+    if not is_grader_error(result):
+        result = _without_forbidden(exercise, student, nb, options, worker, result)
     if exercise.has_variants and exercise.secret is not None and _generic_copy(nb):
         result["problems"].append(GENERIC_COPY)
         result["status"] = GENERIC_COPY if result["status"] == "ok" else result["status"]
     return _with_written(result, exercise, nb)
+
+
+def _run_and_judge(exercise, student, nb, options, worker, overlays=()):
+    """Run the graded notebook once (in a fresh scratch folder, with a new marker) and judge
+    every part from what its probe printed; also say whether anything in the run reached a
+    removed function (a cell or a probe met :data:`..execute.strip.ERROR`)."""
+    marker = "@@rotlib-" + secrets.token_hex(16) + "@@"
+    graded = graded_nb.build(nb, exercise.parts, marker)
+    with scratch_folder() as root:
+        records, reply = execute(graded, root, options, worker, overlays)
+    touched = any(r.get("ename") == strip.ERROR or strip.ERROR in (r.get("stdout") or "")
+                  for r in records)
+    return _judge(exercise, student, graded, marker, records, reply, options), touched
+
+
+def _without_forbidden(exercise, student, nb, options, worker, result):
+    """`result` with each part that has ``forbid=`` judged again from a run where its
+    forbidden functions do not exist (:mod:`..execute.strip`): the whole notebook runs again
+    in a fresh kernel and only those parts' verdicts are taken from it. A part that earned
+    nothing in the first run is not run again (it cannot gain).
+
+    First one run without the union of those parts' forbid lists; if nothing in it reached a
+    removed function, it stands for every such part (no part lost a function it may use:
+    none was called). Else each distinct forbid list gets a run of its own, so that a
+    function allowed in one part is never missing there."""
+    groups = {}
+    for part in exercise.parts:
+        if part.plan.forbid and result["parts"][part.id]["points"] > 0:
+            groups.setdefault(tuple(sorted(part.plan.forbid)), []).append(part.id)
+    runs = 0
+    if len(groups) > 1:
+        union = tuple(sorted({f for forbid in groups for f in forbid}))
+        again, touched = _run_and_judge(exercise, student, nb, options, worker,
+                                        strip.overlays(union))
+        runs += 1
+        if is_grader_error(again):
+            return again
+        if not touched:
+            for part_ids in groups.values():
+                result["parts"].update({p: again["parts"][p] for p in part_ids})
+            groups = {}
+    for forbid, part_ids in groups.items():
+        again, _ = _run_and_judge(exercise, student, nb, options, worker,
+                                  strip.overlays(forbid))
+        runs += 1
+        if is_grader_error(again):
+            return again
+        result["parts"].update({p: again["parts"][p] for p in part_ids})
+    result["total"] = round(sum(p["points"] for p in result["parts"].values()), 4)
+    result["forbid_runs"] = runs
+    return result
 
 
 GENERIC_COPY = ("the generic self-study copy, whose numbers are not the student's own: graded "
@@ -73,7 +123,7 @@ def _emitted(stdout, marker):
 
 
 def _judge(exercise, student, graded, marker, records, reply, options):
-    """Points, status and feedback notes from the capture plugin's records."""
+    """Points, status and feedback notes from the grading client's records."""
     cells = {r["cell"]: r for r in records if "cell" in r and r.get("cell") is not None}
     final = next((r for r in records if r.get("final")), None)
     started = any(r.get("event") == "kernel started" for r in records)
@@ -105,7 +155,8 @@ def _judge(exercise, student, graded, marker, records, reply, options):
         result["first_error"] = f"{what[:1].upper()}{what[1:]} in {where}{_at(line)}"
     result["integrity"] = [f"{p}: could not be verified" for p, v in verdicts.items()
                            if v[2] == "unverifiable"]   # for the teacher
-    result["cpu"] = reply.get("cpu")  # seconds of CPU: pytest, nbval and the kernel
+    result["cpu"] = reply.get("cpu")  # seconds of CPU of the grading child (nbclient)
+    result["kernel_cpu"] = reply.get("kernel_cpu")  # and of the student's kernel
     if exercise.has_variants:  # kept to compare with the other students' numbers
         result["emitted"] = {pid: e[:MAX_KEPT_EMITTED] for pid, e in emitted.items() if e}
     return result
@@ -231,7 +282,7 @@ def _problems(graded, records, cells, final, reply, options):
     elif final is None and not any(r.get("event") == "finished" for r in records):
         begun = [r["begin"] for r in records if "begin" in r and r["begin"] not in cells]
         where = _where(graded, begun[0]) if begun else "the notebook"
-        problems.append(f"grading stopped in {where}")  # e.g. pytest out of memory
+        problems.append(f"grading stopped in {where}")  # e.g. the child out of memory
     return problems
 
 
