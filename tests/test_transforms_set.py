@@ -4,7 +4,6 @@ the grader's process) and by the self-check (the CHECK cell run in the kernel); 
 inverses are refused on both paths; every correct form is accepted; the real ``grade`` command
 gives the points the mistakes deserve."""
 import csv
-import json
 import re
 import subprocess
 import sys
@@ -15,6 +14,7 @@ import pytest
 
 import rotlib as rl
 from rotlib.course.author.format import cell_role, load_source
+from rotlib.course.grade.gradebook import Gradebook
 from rotlib.course.report.escape import escape
 from rotlib.course.checks import (MISTAKES, check_inverse_homogeneous_function, check_point,
                                   check_transform, plan_check)
@@ -188,6 +188,10 @@ def test_grade_command_names_the_mistakes(tmp_path):
     for k in range(4):
         answers = dict(solved, **{p: code for (p, j), (code, _) in chosen.items() if j == k})
         nbformat.write(_release_with(answers), subs / f"mistakes{k}.ipynb")
+    nbformat.write(_release_with(dict(solved, my_inverse="import numpy.linalg as la\n\n"
+                                      "def my_inverse_homogeneous(H):\n    return la.inv(H)",
+                                      h_inv="H_inv = np.linalg.inv(H_current)")),
+                   subs / "inverted.ipynb")       # numpy's inverse, forbidden in both parts
     proc = subprocess.run([sys.executable, "-m", "rotlib.course", "grade", "transforms",
                            str(subs), "--out", str(tmp_path / "out"), "--jobs", "1"],
                           capture_output=True, text=True, timeout=600)
@@ -195,8 +199,11 @@ def test_grade_command_names_the_mistakes(tmp_path):
     rows = {r["student"]: r for r in csv.DictReader(open(tmp_path / "out" / "grades.csv"))}
     assert rows["solution"]["status"] == "ok"
     assert float(rows["solution"]["total"]) == float(rows["solution"]["max"]) - 2   # WRITTEN: 0 until graded
+    results = Gradebook(tmp_path / "out" / "gradebook.sqlite").results("transforms")
+    assert results["inverted"]["parts"]["my_inverse"]["score"] == 0   # numpy's inv is absent
+    assert results["inverted"]["parts"]["h_inv"]["score"] == 0
     for k in range(4):
-        result = json.loads((tmp_path / "out" / ".grades" / f"mistakes{k}.json").read_text())
+        result = {"result": results[f"mistakes{k}"]}
         feedback = next((tmp_path / "out").rglob(f"*mistakes{k}*.md")).read_text()
         for (part_id, j), (_, mistake) in chosen.items():
             if j == k:

@@ -7,6 +7,7 @@ cell may print, keeps ipykernel's own output streams for the probe guard, then r
 in this same process. What fails before ipykernel runs is printed on stderr, which the grader
 reads (a few KB) to say why the kernel did not start.
 """
+import importlib
 import json
 import os
 import sys
@@ -52,6 +53,35 @@ def keep_streams(app_class):
     app_class.init_io = init_and_keep
 
 
+def remove_absent(path=os.path.join(os.path.dirname(__file__), "absent.json")):
+    """Replace the forbidden functions of packages the kernel needs (numpy's; listed by the
+    grader's stripped copy, :data:`.strip.ABSENT`) in every module that holds them, before any
+    student code: calling one raises ``ForbiddenFunctionError``. A private route inside numpy
+    to the same computation is not closed; rotlib's own forbidden code is absent from disk."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            names = json.load(f)
+    except (OSError, ValueError):
+        return
+    for name in names:
+        module_name, _, attribute = name.rpartition(".")
+        original = getattr(importlib.import_module(module_name), attribute, None)
+        if original is None:
+            continue
+        error = type("ForbiddenFunctionError", (RuntimeError,), {})
+
+        def forbidden(*args, _name=name, **kwargs):
+            raise error(f"{_name} may not be used in this part")
+
+        for module in list(sys.modules.values()):
+            for key, value in list(getattr(module, "__dict__", {}).items()):
+                if value is original:
+                    try:
+                        setattr(module, key, forbidden)
+                    except (AttributeError, TypeError):  # a read-only namespace
+                        pass
+
+
 def main(argv=None):
     """``SETTINGS`` is JSON: ``{"uid": int or null, "cpu": seconds}``; the rest goes to
     ipykernel (``-f CONNECTION_FILE``)."""
@@ -65,6 +95,7 @@ def main(argv=None):
             os.makedirs(os.environ[name], mode=0o700, exist_ok=True)
     from ipykernel import kernelapp
     sandbox.kernel_limits(settings.get("cpu", 3600))
+    remove_absent()
     cap_cell_output()
     keep_streams(kernelapp.IPKernelApp)
     sys.argv = ["ipykernel_launcher"] + kernel_args

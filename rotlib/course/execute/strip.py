@@ -13,6 +13,7 @@ whole, so no alias, frame walk, code copy or library-internal route reaches the 
 import ast
 import atexit
 import importlib.util
+import json
 import os
 import shutil
 import tempfile
@@ -21,6 +22,12 @@ from . import isolation, sandbox
 
 ERROR = "ForbiddenFunctionError"
 """The name of the exception a stripped function raises (the judge looks for it)."""
+NEEDED = ("numpy",)
+"""Packages the kernel cannot run without: a forbidden function of theirs (``numpy.linalg.inv``)
+is not hidden with its package but replaced in the kernel before any student code runs
+(:data:`ABSENT`, read by :func:`.kernel.remove_absent`)."""
+ABSENT = "absent.json"
+"""The list of those functions, written into the copy's ``rotlib/course/execute/``."""
 
 _made = {}
 
@@ -50,8 +57,11 @@ def _build(forbid):
         if chosen[module]:
             _strip_file(path, module, chosen[module])
     result = [(copy, real)]
+    needed = [n for n in forbid if n.split(".")[0] in NEEDED]
+    with open(os.path.join(copy, "course", "execute", ABSENT), "w", encoding="utf-8") as f:
+        json.dump(needed, f)
     for name in forbid:
-        if not (name == "rotlib" or name.startswith("rotlib.")):
+        if not (name == "rotlib" or name.startswith("rotlib.") or name in needed):
             folder = _package_folder(name)
             if folder:
                 result.append((_unimportable(base, name), folder))
