@@ -1,4 +1,5 @@
-"""The self-check and the grader agree (DESIGN.md, grading, second round), set by set.
+"""The self-check and the grader agree, set by set (docs/grading.md: the self-check is for
+learning, the grader decides; both give the same verdict on every notebook of this corpus).
 
 For every set in exercises/source/ a corpus of submissions is built from its release: blank;
 the instructor's solutions (with a cell that calls the library where it is allowed, issue

@@ -445,10 +445,8 @@ def test_a_student_works_an_exercise_set_with_the_keyboard(page, course, shot):
 
 
 def test_a_graded_class_report_opens_with_its_plots(browser, tmp_path, shot):
-    """Issue 14, item 4: ``report.html`` of a graded class, opened from disk, shows its plots
+    """``report.html`` of a graded class, opened from disk, shows its plots
     (images loaded, inline SVG drawn) without a JavaScript error."""
-    if importlib.util.find_spec("rotlib.course.report") is None:
-        pytest.skip("rotlib.course has no report module yet: no report.html to open")
     submissions = tmp_path / "submissions"
     submissions.mkdir()
     shutil.copy(ROOT / STUDENT_SET, submissions / "blank.ipynb")

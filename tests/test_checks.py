@@ -257,7 +257,7 @@ def test_clean_code_is_not_flagged(source):
     assert forbidden_uses(source, FORBID) == []
 
 
-# -- issue 11: the problem data cannot be changed from the notebook -------------------------
+# -- the problem data cannot be changed from the notebook ----------------------------------
 
 def test_a_scratch_pi_does_not_fail_a_correct_answer(exercise):
     """The student's ``pi = 3.14`` after the answers: every check still passes, in the
@@ -307,7 +307,7 @@ def test_no_hint_handler_outside_ipython():
     assert "`x` is not defined" in hints.hint(NameError("name 'x' is not defined"))
 
 
-# -- issue 11: singular inputs, accuracy, kinds of failing cases, rounding -----------------
+# -- singular inputs, accuracy, kinds of failing cases, rounding ---------------------------
 
 from rotlib.course.checks.angles import (ROUND_TRIP_TOL, public_rotations,  # noqa: E402
                                          singular_distance)

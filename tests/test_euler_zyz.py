@@ -1,7 +1,7 @@
 """ZYZ Euler angles: R = R_{z,phi} R_{y,theta} R_{z,psi} and its inverse, both branches.
 
 The general laws (round trips on every set, ranges, branches, singular convention, batches,
-degrees, noisy inputs) come from strategies.EulerLaws; here the ZYZ-specific facts.
+degrees, noisy inputs) come from euler_laws.EulerLaws; here the ZYZ-specific facts.
 """
 
 import math
@@ -12,7 +12,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import rotlib as rl
-from strategies import (PI, EulerLaws, angles, assert_angles_close, at_threshold, ref_rot,
+from euler_laws import EulerLaws
+from strategies import (PI, angles, assert_angles_close, at_threshold, ref_rot,
                         ref_zyz, tiny, zyz_margin)
 
 pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")

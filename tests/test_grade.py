@@ -329,7 +329,7 @@ def test_broken_files(graded, student, status):
 
 @pytest.mark.xfail(reason="known open: after an interrupted print flood the kernel's probe of the "
                           "next part times out too (the flood costs its student the later "
-                          "parts, nobody else); see the closing note of issue 9", strict=False)
+                          "parts, nobody else); a flood of output is cut in the kernel", strict=False)
 def test_output_flood_times_out_alone(graded):
     assert points(graded, "output_flood") == (2, 3, 5)
     assert graded["rows"]["output_flood"]["status"] == "timed out in cell 3"

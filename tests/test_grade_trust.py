@@ -1,4 +1,4 @@
-"""Grades a teacher can trust (issue 8, DESIGN.md "contract (grading, second round)").
+"""Grades a teacher can trust (docs/grading.md: grader errors, reruns, discovery, statuses).
 
 Grader errors are not grades (retried, never saved, exit 3, --regrade/--force); submission
 discovery (any case of .ipynb, one folder per student, symlinks refused, roster, wrong set,

@@ -258,7 +258,7 @@ def test_float32_round_trip_within_its_precision():
     assert rl.is_rotation(M) is False and rl.is_rotation(M, tol=1e-6) is True
 
 
-# --- found by the learner trial of issue 12/13: bools among numbers, degrees, products ------
+# --- found by a learner trial: bools among numbers, degrees, products ------------------------
 
 BOOLS_AMONG_NUMBERS = {
     "angle list": lambda: rl.rotx([True, 0.5]),

@@ -1,4 +1,4 @@
-"""The grader against a dishonest student: one test per attack class of issue 9.
+"""The grader against a dishonest student: one test per class of attack (docs/security.md).
 
 A small class (the tiny set of ``test_grade``) is graded once, two at a time, with attackers
 and victims side by side, inside a private network namespace where the test may make one

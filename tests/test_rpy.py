@@ -1,7 +1,7 @@
 """Roll-pitch-yaw: R = R_{z,phi} R_{y,theta} R_{x,psi} and its inverse, both branches.
 
 Yaw psi about x0, then pitch theta about y0, then roll phi about z0 (the text's names: most
-libraries call the x rotation "roll"). General laws from strategies.EulerLaws.
+libraries call the x rotation "roll"). General laws from euler_laws.EulerLaws.
 """
 
 import math
@@ -12,7 +12,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import rotlib as rl
-from strategies import (PI, EulerLaws, angles, assert_angles_close, at_threshold, ref_rpy,
+from euler_laws import EulerLaws
+from strategies import (PI, angles, assert_angles_close, at_threshold, ref_rpy,
                         rpy_margin, scipy_rotation, tiny)
 
 pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")

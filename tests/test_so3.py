@@ -169,7 +169,7 @@ def test_non_orthonormal_names_property_and_size(inverse, M):
 
 
 def test_example_message_from_the_contract(inverse):
-    # max |R^T R - I| = 0.21 exactly as in DESIGN.md's example message
+    # max |R^T R - I| = 0.21 exactly as in docs/rotlib.md's example message
     M = np.array([[1.0, 0.0, 0.0], [0.0, np.sqrt(1.21), 0.0], [0.0, 0.0, 1.0]])
     with pytest.raises(rl.NotARotationError, match="(?i)orthonormal") as info:
         inverse(M)
@@ -205,7 +205,11 @@ def test_lists_and_integer_arrays_accepted(inverse):
 
 
 def test_noise_within_tol_is_accepted(inverse):
-    inverse(R0 + 1e-11)
+    # accepted within tol and answered as accurately as the noise allows; refused beyond it
+    for got, want in zip(as_arrays(inverse(R0 + 1e-11)), as_arrays(inverse(R0))):
+        np.testing.assert_allclose(got, want, atol=1e-9)
+    with pytest.raises(rl.NotARotationError, match="orthonormal"):
+        inverse(R0 + 1e-6)
 
 
 @pytest.mark.parametrize("M", [1e200 * np.eye(3), np.stack([np.eye(3), 1e200 * np.eye(3)])])

@@ -1,7 +1,8 @@
 """Which of the student's code a part answers for: the scope of its ``forbid`` list.
 
 A part's forbidden functions cost points only when the code that produces *that part's*
-answer uses them; another part's cells are never scanned (DESIGN.md, grading, second round).
+answer uses them; another part's cells are never scanned (a forbidden function costs points
+only in the part that forbids it).
 The scope is a backward slice over the student's top-level statements, computed from cell
 sources alone by :func:`scope`, the one routine both paths call:
 
