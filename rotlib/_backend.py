@@ -10,8 +10,11 @@ the scalar fast paths beside it, so one set of rules decides what is a real numb
 """
 import math
 from types import SimpleNamespace
+from typing import Any, Callable, Iterable, Optional, Sequence, cast
 
 import numpy as np
+
+from ._typing import Array, ArrayLike, Namespace, Real
 
 # extent(x): (smallest, largest) value, for range checks without temporary arrays
 SCALAR = SimpleNamespace(
@@ -46,12 +49,12 @@ _NOT_REAL = {
 _REAL_KINDS = frozenset("fiu")
 
 
-def is_scalar(x):
+def is_scalar(x: object) -> bool:
     """True for a plain Python/numpy real scalar (the fast single-rotation path)."""
     return type(x) in SCALAR_TYPES
 
 
-def finite_scalars(values, what):
+def finite_scalars(values: Sequence[Any], what: str) -> bool:
     """Whether Python/numpy real scalars are all finite; ValueError for an int beyond float64.
 
     Each value is tested on its own: a sum of finite values can overflow.
@@ -64,7 +67,7 @@ def finite_scalars(values, what):
                          "beyond its range (about 1.8e308)") from None
 
 
-def real_array(x, what):
+def real_array(x: Any, what: str) -> tuple[Array, np.dtype[Any]]:
     """``x`` as a float64 array, with the dtype it came in.
 
     Accepted: Python and numpy integers and floats (float16/float32/longdouble are computed
@@ -102,7 +105,7 @@ def real_array(x, what):
                              f"(dtype {a.dtype})")
     if kind in _REAL_KINDS:
         return a.astype(np.float64, copy=False), a.dtype
-    if np.equal(a, None).any():                 # astype would make None a NaN
+    if np.equal(a, None).any():  # type: ignore[call-overload]                 # astype would make None a NaN
         raise InputTypeError(f"{what} must be real numbers, got None")
     try:                                        # objects: Fraction, Decimal, huge ints
         return a.astype(np.float64), a.dtype
@@ -116,7 +119,7 @@ def real_array(x, what):
 _is_bool = np.frompyfunc(lambda v: type(v) in (bool, np.bool_), 1, 1)
 
 
-def _has_bool(nested):
+def _has_bool(nested: Iterable[Any]) -> bool:
     """Whether nested lists/tuples hold a bool (numpy casts [True, 0.5] to [1.0, 0.5])."""
     stack = [nested]
     while stack:
@@ -134,15 +137,15 @@ def _has_bool(nested):
 _REAL_SCALARS = (int, float, np.integer, np.floating)
 
 
-def check_degrees(degrees):
+def check_degrees(degrees: object) -> bool:
     """``degrees`` itself if it is True or False; InputTypeError for anything else (a
     string such as 'yes' is truthy, and 1 or 0 would pass for a flag by accident)."""
     if type(degrees) is not bool and type(degrees) is not np.bool_:
         raise InputTypeError(f"degrees must be True or False, got {degrees!r}")
-    return degrees
+    return bool(degrees)
 
 
-def check_branch(branch):
+def check_branch(branch: object) -> float:
     """``branch`` as the float 1.0 or -1.0: it must be the integer 1 or -1 (not a bool)."""
     if type(branch) is bool or not isinstance(branch, (int, np.integer)):
         raise InputTypeError(f"branch must be the integer 1 or -1, got {branch!r}")
@@ -151,7 +154,7 @@ def check_branch(branch):
     return float(branch)
 
 
-def check_tol(tol):
+def check_tol(tol: object) -> float:
     """``tol`` as a float: it must be a finite positive real number (InputTypeError for a
     non-number or a bool, ValueError for NaN, infinity, zero or a negative value)."""
     if type(tol) is float and 0.0 < tol < math.inf:      # the common case, at once
@@ -168,7 +171,7 @@ def check_tol(tol):
     return value
 
 
-def at_index(S, flat_index):
+def at_index(S: tuple[int, ...], flat_index: int) -> str:
     """" at index (i, j, ...)" of sample `flat_index` in a batch of shape `S` (for error
     messages), or "" for a single sample."""
     if S == ():
@@ -176,7 +179,7 @@ def at_index(S, flat_index):
     return f" at index {tuple(int(i) for i in np.unravel_index(flat_index, S))}"
 
 
-def precision_hint(dtype, err):
+def precision_hint(dtype: Optional[np.dtype[Any]], err: float) -> str:
     """For a rotation rejected at ``max |R^T R - I| = err``: a suggested tol if the input's
     dtype is coarser than float64 and its rounding could explain ``err``, else ''."""
     if dtype is None or dtype.kind != "f" or dtype.itemsize >= 8:
@@ -187,7 +190,8 @@ def precision_hint(dtype, err):
     return f"; {dtype} input is rounded to ~{np.finfo(dtype).eps:.0e}: pass tol=1e{exponent}"
 
 
-def angles(*values, degrees=False):
+def angles(*values: Any, degrees: bool = False
+           ) -> tuple[Namespace, Optional[tuple[int, ...]], Sequence[Real]]:
     """Validate angles; return ``(namespace, shape, values)``.
 
     ``shape`` is ``None`` when every value is a scalar, else the broadcast shape, and the
@@ -208,7 +212,7 @@ def angles(*values, degrees=False):
         if degrees:
             return SCALAR, None, [math.radians(v) for v in values]
         return SCALAR, None, values
-    arrays = [real_array(v, "angles")[0] for v in values]
+    arrays: Sequence[Array] = [real_array(v, "angles")[0] for v in values]
     if len({a.shape for a in arrays}) > 1:
         try:
             arrays = np.broadcast_arrays(*arrays)
@@ -232,13 +236,14 @@ def angles(*values, degrees=False):
 CHUNK = 8192
 
 
-def chunks(n):
+def chunks(n: int) -> list[slice]:
     """Slices covering ``range(n)`` in chunks of :data:`CHUNK` (at least one slice, maybe
     empty)."""
     return [slice(start, start + CHUNK) for start in range(0, max(n, 1), CHUNK)]
 
 
-def matrix_from_angles(entries, *values, degrees=False, given=()):
+def matrix_from_angles(entries: Callable[..., Sequence[Real]], *values: ArrayLike,
+                       degrees: bool = False, given: tuple[float, ...] = ()) -> Array:
     """Evaluate ``entries(m, *angles, *given)`` (nine row-major entries) into matrices
     S+(3, 3).
 
@@ -261,7 +266,7 @@ def matrix_from_angles(entries, *values, degrees=False, given=()):
     return out.reshape(shape + (3, 3))
 
 
-def to_output_angles(values, shape, degrees):
+def to_output_angles(values: Any, shape: Optional[tuple[int, ...]], degrees: bool) -> Array:
     """Angles out (a tuple for one rotation, an S+(n,) array for a batch): normalise -0.0
     to 0.0 and convert to degrees on request."""
     check_degrees(degrees)
@@ -270,4 +275,4 @@ def to_output_angles(values, shape, degrees):
             values = [math.degrees(v) for v in values]
         return np.array([v + 0.0 for v in values])
     values += 0.0
-    return np.rad2deg(values, out=values) if degrees else values
+    return cast(Array, np.rad2deg(values, out=values) if degrees else values)

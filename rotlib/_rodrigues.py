@@ -13,13 +13,17 @@ finite angle): s_θ = 2 s c, v_θ = 2 s² (no cancellation for small θ, where 1
 lose its digits) and c_θ = (c - s)(c + s) (accurate near θ = π/2, where 1 - v_θ is not). Vectors are divided by their largest component
 before they are squared, so no finite input overflows or loses digits to underflow.
 """
+from typing import Callable, Optional
+
 import numpy as np
 
 from ._backend import VECTOR, chunks
+from ._typing import Array, Namespace, Real
 from . import _compiled as compiled
 
 
-def rotation_entries(x, y, z, a, b, c):
+def rotation_entries(x: Real, y: Real, z: Real, a: Real, b: Real, c: Real
+                     ) -> tuple[Real, ...]:
     """The nine row-major entries of c I + a [k]_x + b k k^T, k = (x, y, z)."""
     bx, by, bz = b * x, b * y, b * z
     xy, xz, yz = bx * y, bx * z, by * z
@@ -29,14 +33,15 @@ def rotation_entries(x, y, z, a, b, c):
             xz - ay, yz + ax, bz * z + c)
 
 
-def half_angle_coefficients(m, half):
+def half_angle_coefficients(m: Namespace, half: Real) -> tuple[Real, Real, Real]:
     """(s_θ, v_θ = 1 - c_θ, c_θ) from the half angle θ/2."""
     sh, ch = m.sin(half), m.cos(half)
     s2 = 2.0 * sh
     return s2 * ch, s2 * sh, (ch - sh) * (ch + sh)
 
 
-def axis_angle_entries(m, x, y, z, theta):
+def axis_angle_entries(m: Namespace, x: Real, y: Real, z: Real, theta: Real
+                       ) -> tuple[Real, ...]:
     """R_{k,θ} for any non-zero axis k = (x, y, z)."""
     scale = m.max(m.abs(x), m.abs(y), m.abs(z))
     x, y, z = x / scale, y / scale, z / scale         # a subnormal scale has no reciprocal
@@ -45,7 +50,7 @@ def axis_angle_entries(m, x, y, z, theta):
     return rotation_entries(x * n, y * n, z * n, a, b, c)
 
 
-def rotvec_entries(m, x, y, z):
+def rotvec_entries(m: Namespace, x: Real, y: Real, z: Real) -> tuple[Real, ...]:
     """exp([w]_x) for any finite w = (x, y, z): the rotation by |w| about w / |w|."""
     scale = m.max(m.abs(x), m.abs(y), m.abs(z))
     scale = m.where(scale > 0.0, scale, 1.0)          # w = 0: the identity, below
@@ -56,7 +61,8 @@ def rotvec_entries(m, x, y, z):
     return rotation_entries(x * n1, y * n1, z * n1, a, b, c)
 
 
-def quaternion_entries(m, w, x, y, z):
+def quaternion_entries(m: Namespace, w: Real, x: Real, y: Real, z: Real
+                       ) -> tuple[Real, ...]:
     """R(q) for any non-zero q = (w, x, y, z)."""
     scale = m.max(m.abs(w), m.abs(x), m.abs(y), m.abs(z))
     w, x, y, z = w / scale, x / scale, y / scale, z / scale
@@ -65,13 +71,13 @@ def quaternion_entries(m, w, x, y, z):
     return rotation_entries(x, y, z, a, b, a * w - 1.0)
 
 
-def _zero_row(v):
+def _zero_row(v: Array) -> int:
     """Index of the first all-zero row of v (n, m), or -1."""
     zero = ~v.any(axis=1)
     return int(np.argmax(zero)) if zero.any() else -1
 
 
-def batch(kind, out, *inputs):
+def batch(kind: str, out: Array, *inputs: Array) -> int:
     """Evaluate the map ``kind`` ("axis_angle", "rotvec", "quaternion") of the rows of
     ``inputs`` ((n, 3) or (n, 4) vectors, then (n,) angles for axis-angle) into ``out``
     (n, 9), by the compiled loop where it was built, else by numpy chunk by chunk.
@@ -86,7 +92,7 @@ def batch(kind, out, *inputs):
         for part in chunks(len(out)):                 # copies a chunk at a time
             bad = _bad(loop(*(np.ascontiguousarray(a[part]) for a in inputs), out[part]))
             if bad >= 0:
-                return part.start + bad
+                return int(part.start) + bad
         return -1
     if kind != "rotvec":
         bad = _zero_row(inputs[0])
@@ -102,9 +108,9 @@ def batch(kind, out, *inputs):
     return -1
 
 
-def _bad(result):
+def _bad(result: Optional[int]) -> int:
     return -1 if result is None else result
 
 
-_ENTRIES = {"axis_angle": axis_angle_entries, "rotvec": rotvec_entries,
+_ENTRIES: dict[str, Callable[..., tuple[Real, ...]]] = {"axis_angle": axis_angle_entries, "rotvec": rotvec_entries,
             "quaternion": quaternion_entries}

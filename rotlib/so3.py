@@ -5,12 +5,14 @@ A rotation matrix has orthonormal columns (the text's constraints
 i.e. :math:`R^T R = I`) and determinant +1 (a reflection has -1).
 """
 import math
+from typing import Any, Callable, Iterator, Optional, Sequence, cast
 
 import numpy as np
 
 from . import _compiled as compiled
 from ._backend import (SCALAR, VECTOR, InputTypeError, at_index, check_tol, chunks,
                        precision_hint, real_array)
+from ._typing import Array, ArrayLike, Bool, Mask, Namespace, Real
 
 #: Default tolerance on ``max |R^T R - I|``: loose enough for matrices a notebook computes
 #: (products carry ~1e-16 noise per entry), tight enough to reject rounded hand-typed ones.
@@ -27,7 +29,7 @@ class NotRealMatrixError(NotARotationError, InputTypeError):
     a :class:`NotARotationError` that is also a ``TypeError``."""
 
 
-def _as_float_array(R):
+def _as_float_array(R: Any) -> tuple[Array, np.dtype[Any]]:
     """``R`` as a float64 array and the dtype it came in (see :func:`rotlib._backend.real_array`).
 
     Raises
@@ -43,7 +45,7 @@ def _as_float_array(R):
         raise NotARotationError(f"not a rotation matrix: {exc}") from None
 
 
-def _orthonormality(r, m):
+def _orthonormality(r: Any, m: Namespace) -> tuple[Real, Real]:
     """Per sample: max |R^T R - I| and det R, from the nine row-major entries ``r``."""
     r11, r12, r13, r21, r22, r23, r31, r32, r33 = r
     err = m.max(m.abs(r11 * r11 + r21 * r21 + r31 * r31 - 1.0),
@@ -57,7 +59,7 @@ def _orthonormality(r, m):
     return err, det
 
 
-def _orthonormality_batch(r):
+def _orthonormality_batch(r: Array) -> tuple[Array, Array]:
     """:func:`_orthonormality` of the matrices whose entries are the rows of r (9, n): one
     compiled loop where rotlib's C kernel was built (the same arithmetic, the same bits), so
     the check of a chunk releases the GIL once instead of ~40 times."""
@@ -68,7 +70,8 @@ def _orthonormality_batch(r):
     return err, det
 
 
-def apply_to_rotations(R, kernel, tol=DEFAULT_TOL):
+def apply_to_rotations(R: ArrayLike, kernel: Callable[[Sequence[Real], Namespace], Sequence[Real]],
+                       tol: float = DEFAULT_TOL) -> tuple[Any, Optional[tuple[int, ...]]]:
     """Validate rotation matrices and evaluate ``kernel(entries, m)`` on them.
 
     The one path of every function that takes a rotation matrix.
@@ -102,7 +105,7 @@ def apply_to_rotations(R, kernel, tol=DEFAULT_TOL):
     tol = check_tol(tol)
     R, dtype = _as_float_array(R)
     if R.shape == (3, 3):
-        r = R.ravel().tolist()
+        r: Any = R.ravel().tolist()                # Python floats: the fast scalar path
         err, det = _orthonormality(r, SCALAR)
         if not math.isfinite(err + det):         # NaN/inf entries, or huge ones (err = inf)
             bad = sum(not math.isfinite(x) for x in r)
@@ -116,7 +119,7 @@ def apply_to_rotations(R, kernel, tol=DEFAULT_TOL):
             f"not a rotation matrix: expected shape (3, 3) or (..., 3, 3), got {R.shape}")
     S = R.shape[:-2]
     n = int(np.prod(S))
-    out = None
+    out: Any = None                                # sized by the first chunk's values
     for part, r in _entry_chunks(R):
         if r.shape[1]:
             with np.errstate(over="ignore", invalid="ignore"):   # huge entries: err = inf
@@ -131,7 +134,7 @@ def apply_to_rotations(R, kernel, tol=DEFAULT_TOL):
     return out.reshape(S + (out.shape[1],)), S
 
 
-def _entry_chunks(R):
+def _entry_chunks(R: Array) -> Iterator[tuple[slice, Array]]:
     """(slice, r) per chunk of a stack S+(3, 3): r is the chunk's nine entries as contiguous
     rows (9, n), so that every pass over them stays in cache. At least one (maybe empty) chunk."""
     flat = R.reshape(-1, 9)
@@ -139,7 +142,8 @@ def _entry_chunks(R):
         yield part, flat[part].T.copy()
 
 
-def _raise_for_batch(r, err, det, tol, start, S, dtype):
+def _raise_for_batch(r: Array, err: Array, det: Array, tol: float, start: int,
+                     S: tuple[int, ...], dtype: Optional[np.dtype[Any]]) -> None:
     finite = np.isfinite(r).all(axis=0)
     if not finite.all():
         i = int(np.argmin(finite))
@@ -149,7 +153,8 @@ def _raise_for_batch(r, err, det, tol, start, S, dtype):
     _raise_if_bad(float(err[i]), float(det[i]), tol, at_index(S, start + i), dtype)
 
 
-def _raise_if_bad(err, det, tol, where, dtype=None):
+def _raise_if_bad(err: float, det: float, tol: float, where: str,
+                  dtype: Optional[np.dtype[Any]] = None) -> None:
     if not err <= tol:
         raise NotARotationError(f"not a rotation matrix{where}: columns not orthonormal "
                                 f"(max |R^T R - I| = {err:.2g}); tolerance is {tol:.2g}"
@@ -159,7 +164,7 @@ def _raise_if_bad(err, det, tol, where, dtype=None):
                                 "(a reflection), expected +1")
 
 
-def is_rotation(R, tol=DEFAULT_TOL):
+def is_rotation(R: ArrayLike, tol: float = DEFAULT_TOL) -> Bool:
     """Whether ``R`` is a rotation matrix: ``R^T R = I`` and ``det R = +1`` within ``tol``.
 
     Never raises: NaN, infinite or non-numeric input and wrong shapes answer False. So do
@@ -212,12 +217,12 @@ def is_rotation(R, tol=DEFAULT_TOL):
     return bool(ok) if ok.ndim == 0 else ok
 
 
-def _is_one_rotation(R, tol):
+def _is_one_rotation(R: Array, tol: float) -> bool:
     err, det = _orthonormality(R.ravel().tolist(), SCALAR)
-    return err <= tol and det > 0                      # NaN compares False
+    return bool(err <= tol and det > 0)                # NaN compares False
 
 
-def _all_false(R):
+def _all_false(R: ArrayLike) -> Bool:
     """False for every sample of what is shaped like a stack of 3x3 matrices, else False."""
     try:
         shape = np.shape(R)
@@ -228,7 +233,7 @@ def _all_false(R):
     return np.zeros(shape[:-2], dtype=bool)
 
 
-def nearest_rotation(M):
+def nearest_rotation(M: ArrayLike) -> Array:
     """The rotation closest to ``M`` in the Frobenius norm (batched).
 
     With the SVD ``M = U S V^T``, the answer is ``U diag(1, 1, d) V^T`` with
@@ -288,23 +293,23 @@ def nearest_rotation(M):
     return out
 
 
-def _nearest_one_by_svd(M):
+def _nearest_one_by_svd(M: Array) -> Array:
     """:func:`_nearest_by_svd` of one matrix, its determinant in Python floats."""
     U, _, Vt = np.linalg.svd(M)
-    R = U @ Vt
+    R: Array = U @ Vt
     if _orthonormality(R.ravel().tolist(), SCALAR)[1] < 0:    # U diag(1, 1, -1) V^T
         R -= 2.0 * np.outer(U[:, 2], Vt[2])
     return R
 
 
-def _nearest_by_svd(M):
+def _nearest_by_svd(M: Array) -> Array:
     U, _, Vt = np.linalg.svd(M)
     d = np.where(np.linalg.det(U @ Vt) < 0, -1.0, 1.0)
     U[..., :, 2] *= d[..., None]
-    return U @ Vt
+    return cast(Array, U @ Vt)
 
 
-def _nearest_by_quaternion(r):
+def _nearest_by_quaternion(r: Array) -> tuple[Array, Mask]:
     """Nearest rotations to the matrices whose entries are the rows of ``r`` (9, n).
 
     Returns their entries (9, n) and a mask of the samples left to the SVD: those whose top
@@ -352,7 +357,7 @@ def _nearest_by_quaternion(r):
     return np.array(_quaternion_entries(w, x, y, z)), hard
 
 
-def _quaternion_entries(w, x, y, z):
+def _quaternion_entries(w: Real, x: Real, y: Real, z: Real) -> tuple[Real, ...]:
     """The nine row-major entries of the rotation of the unit quaternion (w, x, y, z)."""
     xx, yy, zz = x * x, y * y, z * z
     xy, xz, yz, wx, wy, wz = x * y, x * z, y * z, w * x, w * y, w * z
@@ -361,7 +366,7 @@ def _quaternion_entries(w, x, y, z):
             2.0 * (xz - wy), 2.0 * (yz + wx), 1.0 - 2.0 * (xx + yy))
 
 
-def _minors(a):
+def _minors(a: Any) -> tuple[Any, Any]:
     """The 2x2 minors of the first two and of the last two rows of the 4x4 matrix ``a``
     (nested lists of entries), in the order of the Laplace expansion."""
     top = [a[0][i] * a[1][j] - a[1][i] * a[0][j] for i, j in _PAIRS]
@@ -372,13 +377,13 @@ def _minors(a):
 _PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
 
 
-def _det4(a):
+def _det4(a: Any) -> Any:
     """Determinant of the 4x4 matrix ``a`` (Laplace expansion by the first two rows)."""
     (s0, s1, s2, s3, s4, s5), (c0, c1, c2, c3, c4, c5) = _minors(a)
     return s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0
 
 
-def _adjugate(a):
+def _adjugate(a: Any) -> list[list[Any]]:
     """Adjugate of the symmetric 4x4 matrix ``a`` (nested lists of entries), from its 2x2
     minors: the ten entries of its upper triangle, the lower one by symmetry."""
     (s0, s1, s2, s3, s4, s5), (c0, c1, c2, c3, c4, c5) = _minors(a)
