@@ -10,7 +10,7 @@ the scalar fast paths beside it, so one set of rules decides what is a real numb
 """
 import math
 from types import SimpleNamespace
-from typing import Any, Callable, Iterable, Optional, Sequence, cast
+from typing import Any, Callable, Iterable, Optional, Sequence, TypeGuard, cast
 
 import numpy as np
 
@@ -49,7 +49,7 @@ _NOT_REAL = {
 _REAL_KINDS = frozenset("fiu")
 
 
-def is_scalar(x: object) -> bool:
+def is_scalar(x: object) -> TypeGuard[float]:
     """True for a plain Python/numpy real scalar (the fast single-rotation path)."""
     return type(x) in SCALAR_TYPES
 

@@ -5,7 +5,7 @@ rotlib uses then)."""
 import os
 
 try:
-    from . import _kernel
+    from . import _kernel  # type: ignore[attr-defined]  # a compiled module: no source to read
 except ImportError:                # built without a C compiler
     _kernel = None
 if os.environ.get("ROTLIB_NO_C"):

@@ -12,6 +12,7 @@ diagonal (Shepperd's method), then θ = 2 atan2(|(x, y, z)|, |w|).
 """
 import math
 import sys
+from typing import Any
 
 import numpy as np
 
@@ -20,12 +21,13 @@ from ._backend import (SCALAR, SCALAR_TYPES, angles, at_index, check_degrees, fi
 from ._rodrigues import axis_angle_entries, batch
 from .so3 import DEFAULT_TOL, apply_to_rotations
 from .quaternion import shepperd_row
+from ._typing import Array, ArrayLike, Namespace, Real
 
 _DEFAULT_AXIS = (0.0, 0.0, 1.0)   # θ = 0: the axis is undefined; this is the convention
 _UPSCALE = 2.0 ** 600             # exact rescaling of vectors whose squares are subnormal
 
 
-def _axis_components(k):
+def _axis_components(k: Any) -> Any:
     """Check an axis (or a stack of them); not yet normalised.
 
     A tuple of three Python floats for a single axis, a float64 array S+(3,) for a stack.
@@ -54,7 +56,7 @@ def _axis_components(k):
     return x, y, z
 
 
-def axis_angle_to_matrix(k, theta, degrees=False):
+def axis_angle_to_matrix(k: ArrayLike, theta: ArrayLike, degrees: bool = False) -> Array:
     """R_{k,θ}: rotation by ``theta`` about the axis ``k``.
 
     Parameters
@@ -93,7 +95,7 @@ def axis_angle_to_matrix(k, theta, degrees=False):
         if type(axis) is tuple:                        # one rotation: math floats only
             if not any(axis):
                 raise ValueError(_ZERO_AXIS.format(where=""))
-            return np.array(axis_angle_entries(SCALAR, *axis, theta)).reshape(3, 3)
+            return np.array(axis_angle_entries(SCALAR, axis[0], axis[1], axis[2], theta)).reshape(3, 3)
     else:
         theta = angles(theta, degrees=degrees)[2][0]   # checked, then converted
     if type(axis) is tuple:
@@ -117,7 +119,7 @@ def axis_angle_to_matrix(k, theta, degrees=False):
 _ZERO_AXIS = "axis must be non-zero{where}: a zero vector defines no rotation axis"
 
 
-def _axis_angle(r, m):
+def _axis_angle(r: Any, m: Namespace) -> tuple[Real, Real, Real, Real]:
     """(kx, ky, kz, θ) from the quaternion q = (w, x, y, z) = (c_{θ/2}, s_{θ/2} k) of R,
     taken (up to scale) from the best-conditioned row of 4 q q^T (:func:`shepperd_row`)."""
     w, x, y, z = shepperd_row(r, m)
@@ -135,7 +137,8 @@ def _axis_angle(r, m):
             m.where(zero, _DEFAULT_AXIS[2], z / scale), theta)
 
 
-def matrix_to_axis_angle(R, degrees=False, tol=DEFAULT_TOL):
+def matrix_to_axis_angle(R: ArrayLike, degrees: bool = False, tol: float = DEFAULT_TOL
+                         ) -> tuple[Array, Any]:
     """Axis and angle (k, θ) with R = R_{k,θ}.
 
     Parameters

@@ -2,25 +2,28 @@
 
 SymPy's ``rot_axis1/2/3`` are the transposes of these; ``rot_ccw_axis1/2/3`` equal them.
 """
+from typing import Callable
+
 from ._backend import matrix_from_angles
+from ._typing import Array, ArrayLike, Namespace, Real
 
 
-def _x(m, t):
+def _x(m: Namespace, t: Real) -> tuple[Real, ...]:
     c, s = m.cos(t), m.sin(t)
     return (1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
 
 
-def _y(m, t):
+def _y(m: Namespace, t: Real) -> tuple[Real, ...]:
     c, s = m.cos(t), m.sin(t)
     return (c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
 
 
-def _z(m, t):
+def _z(m: Namespace, t: Real) -> tuple[Real, ...]:
     c, s = m.cos(t), m.sin(t)
     return (c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
 
 
-def rotx(theta, degrees=False):
+def rotx(theta: ArrayLike, degrees: bool = False) -> Array:
     """R_{x,θ}: rotation by ``theta`` about the x-axis.
 
     Parameters
@@ -44,7 +47,7 @@ def rotx(theta, degrees=False):
     return matrix_from_angles(_x, theta, degrees=degrees)
 
 
-def roty(theta, degrees=False):
+def roty(theta: ArrayLike, degrees: bool = False) -> Array:
     """R_{y,θ}: rotation by ``theta`` about the y-axis (see :func:`rotx`).
 
     Examples
@@ -56,7 +59,7 @@ def roty(theta, degrees=False):
     return matrix_from_angles(_y, theta, degrees=degrees)
 
 
-def rotz(theta, degrees=False):
+def rotz(theta: ArrayLike, degrees: bool = False) -> Array:
     """R_{z,θ}: rotation by ``theta`` about the z-axis (see :func:`rotx`).
 
     Examples
@@ -69,4 +72,4 @@ def rotz(theta, degrees=False):
 
 
 #: axis name -> function, the one place axis names are defined
-BASIC = {"x": rotx, "y": roty, "z": rotz}
+BASIC: dict[str, Callable[..., Array]] = {"x": rotx, "y": roty, "z": rotz}

@@ -4,16 +4,18 @@ The text's rule: a rotation about the **current** frame post-multiplies,
 R_2^0 = R_1^0 R_2^1; a rotation about the **fixed** frame pre-multiplies, R_2^0 = R R_1^0.
 """
 from collections import deque
+from typing import Any, Iterable
 
 import numpy as np
 
 from ._backend import check_degrees
 from .basic import BASIC
+from ._typing import Array
 
 FRAMES = ("current", "fixed")
 
 
-def parse_steps(steps):
+def parse_steps(steps: Iterable[Any]) -> list[tuple[str, Any, str]]:
     """Validate a sequence of ``(axis, angle, frame)`` steps; return it as a list.
 
     Shared by the numeric and the symbolic ``compose`` so both reject the same input.
@@ -39,7 +41,7 @@ def parse_steps(steps):
     return out
 
 
-def product_order(steps):
+def product_order(steps: Iterable[Any]) -> list[tuple[str, Any]]:
     """The factors of a step sequence in the order they are multiplied.
 
     A current-frame step is appended on the right, a fixed-frame step on the left: the
@@ -50,7 +52,7 @@ def product_order(steps):
     -------
     list of (axis, angle)
     """
-    factors = deque()
+    factors: deque[tuple[str, Any]] = deque()
     for axis, angle, frame in parse_steps(steps):
         if frame == "current":
             factors.append((axis, angle))
@@ -59,7 +61,7 @@ def product_order(steps):
     return list(factors)
 
 
-def compose(steps, degrees=False):
+def compose(steps: Iterable[Any], degrees: bool = False) -> Array:
     """The rotation produced by a sequence of basic rotations.
 
     Start from the identity; a step about the ``"current"`` frame post-multiplies, a step

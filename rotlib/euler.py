@@ -7,12 +7,15 @@ R_{z,φ} is removed, and θ and ψ are read from R_{z,-φ} R = R_{y,θ} R_{z,ψ}
 θ = Atan2(r33, ±hypot(r13, r23)), φ = Atan2(±r13, ±r23).
 """
 
+from typing import Sequence
+
 from ._backend import check_branch, check_degrees, matrix_from_angles, to_output_angles
 from .singularity import first_angle
 from .so3 import DEFAULT_TOL, apply_to_rotations
+from ._typing import Array, ArrayLike, Namespace, Real
 
 
-def _zyz_entries(m, f, t, p):
+def _zyz_entries(m: Namespace, f: Real, t: Real, p: Real) -> tuple[Real, ...]:
     cf, sf, ct, st, cp, sp = m.cos(f), m.sin(f), m.cos(t), m.sin(t), m.cos(p), m.sin(p)
     return (
         cf * ct * cp - sf * sp, -cf * ct * sp - sf * cp, cf * st,
@@ -21,7 +24,8 @@ def _zyz_entries(m, f, t, p):
     )
 
 
-def zyz_to_matrix(phi, theta, psi, degrees=False):
+def zyz_to_matrix(phi: ArrayLike, theta: ArrayLike, psi: ArrayLike,
+                  degrees: bool = False) -> Array:
     """R_ZYZ = R_{z,φ} R_{y,θ} R_{z,ψ}.
 
     Parameters
@@ -45,7 +49,7 @@ def zyz_to_matrix(phi, theta, psi, degrees=False):
     return matrix_from_angles(_zyz_entries, phi, theta, psi, degrees=degrees)
 
 
-def _zyz(r, b, m):
+def _zyz(r: Sequence[Real], b: float, m: Namespace) -> tuple[Real, Real, Real]:
     r11, r12, r13, r21, r22, r23, r31, r32, r33 = r
     h, c, s, phi = first_angle(r13, r23, b, m)             # (r13, r23) = s_θ (c_φ, s_φ)
     theta = m.atan2(b * h, r33)
@@ -53,7 +57,8 @@ def _zyz(r, b, m):
     return phi, theta, psi
 
 
-def matrix_to_zyz(R, branch=1, degrees=False, tol=DEFAULT_TOL):
+def matrix_to_zyz(R: ArrayLike, branch: int = 1, degrees: bool = False,
+                  tol: float = DEFAULT_TOL) -> Array:
     """ZYZ Euler angles (φ, θ, ψ) with R = R_{z,φ} R_{y,θ} R_{z,ψ}.
 
     Parameters

@@ -14,17 +14,19 @@ Conventions, written down once:
 """
 import math
 import sys
+from typing import Any, Optional, Sequence, cast
 
 import numpy as np
 
 from ._backend import SCALAR, VECTOR, at_index, chunks, finite_scalars, is_scalar, real_array
 from ._rodrigues import batch, quaternion_entries, rotvec_entries
 from .so3 import DEFAULT_TOL, NotARotationError, apply_to_rotations
+from ._typing import Array, ArrayLike, Namespace, Real
 
 _UPSCALE = 2.0 ** 600             # exact rescaling of vectors whose squares are subnormal
 
 
-def _vectors(v, n, what):
+def _vectors(v: ArrayLike, n: int, what: str) -> Array:
     """A float64 array of shape S+(n,) from `v`; ValueError naming the problem."""
     a = real_array(v, what)[0]
     if a.ndim == 0 or a.shape[-1] != n:
@@ -35,7 +37,7 @@ def _vectors(v, n, what):
     return a
 
 
-def _single(v, n):
+def _single(v: Any, n: int) -> Optional[list[Any]]:
     """The n floats of a plain list/tuple/1-d array of length n (the fast path), else None."""
     if type(v) in (list, tuple) and len(v) == n and all(type(c) in (float, int) for c in v):
         return [float(c) for c in v] if finite_scalars(v, "entries") else None
@@ -49,7 +51,7 @@ def _single(v, n):
 # quaternion -> matrix
 
 
-def quaternion_to_matrix(q):
+def quaternion_to_matrix(q: ArrayLike) -> Array:
     """The rotation matrix of the quaternion ``q = (w, x, y, z)`` (scalar first).
 
     Parameters
@@ -96,7 +98,7 @@ _ZERO_QUATERNION = "quaternion must be non-zero{where}: the zero quaternion is n
 # matrix -> quaternion
 
 
-def shepperd_row(r, m):
+def shepperd_row(r: Sequence[Real], m: Namespace) -> tuple[Real, Real, Real, Real]:
     """(w, x, y, z) of the rotation with entries r (row-major), up to a non-zero scale.
 
     The rows of the symmetric matrix 4 q q^T are sums and differences of the r_ij; the row
@@ -110,13 +112,13 @@ def shepperd_row(r, m):
     dy, dz = 1.0 - r11 + r22 - r33, 1.0 - r11 - r22 + r33   # 4 y², 4 z²
     use_w, use_x, use_y = dw >= m.max(dx, dy, dz), dx >= m.max(dy, dz), dy >= dz
 
-    def pick(qw, qx, qy, qz):                          # the chosen row's entry
+    def pick(qw: Real, qx: Real, qy: Real, qz: Real) -> Real:                          # the chosen row's entry
         return m.where(use_w, qw, m.where(use_x, qx, m.where(use_y, qy, qz)))
 
     return pick(dw, a, b, c), pick(a, dx, d, e), pick(b, d, dy, f), pick(c, e, f, dz)
 
 
-def _shepperd(r, m):
+def _shepperd(r: Sequence[Real], m: Namespace) -> tuple[Real, Real, Real, Real]:
     """Unit q = (w, x, y, z) of the rotation with entries r, w >= 0."""
     w, x, y, z = shepperd_row(r, m)
     # the sign that makes w >= 0, and at w = 0 the first non-zero of x, y, z positive
@@ -125,7 +127,7 @@ def _shepperd(r, m):
     return w * inv, x * inv, y * inv, z * inv
 
 
-def matrix_to_quaternion(R, tol=DEFAULT_TOL):
+def matrix_to_quaternion(R: ArrayLike, tol: float = DEFAULT_TOL) -> Array:
     """The unit quaternion (w, x, y, z) of a rotation matrix, scalar first, w >= 0.
 
     Parameters
@@ -160,7 +162,7 @@ def matrix_to_quaternion(R, tol=DEFAULT_TOL):
 # Hamilton product
 
 
-def _hamilton(p, q):
+def _hamilton(p: Any, q: Any) -> tuple[Real, Real, Real, Real]:
     pw, px, py, pz = p
     qw, qx, qy, qz = q
     return (pw * qw - px * qx - py * qy - pz * qz,
@@ -169,7 +171,7 @@ def _hamilton(p, q):
             pw * qz + px * qy - py * qx + pz * qw)
 
 
-def quaternion_multiply(p, q):
+def quaternion_multiply(p: ArrayLike, q: ArrayLike) -> Array:
     """The Hamilton product p q, so that R(p q) = R(p) R(q).
 
     Parameters
@@ -209,7 +211,7 @@ def quaternion_multiply(p, q):
     return _checked_product(out).reshape(shape + (4,))
 
 
-def _checked_product(out):
+def _checked_product(out: Array) -> Array:
     """The products ``out`` (S+(4,)); ValueError if one left the float64 range (|pq| is
     |p| |q|: beyond ~1e308 it is infinite, below ~1e-308 it rounds to the zero quaternion,
     which is no rotation; so is a zero p or q)."""
@@ -226,7 +228,7 @@ def _checked_product(out):
 # rotation vectors (exponential coordinates)
 
 
-def skew(w):
+def skew(w: ArrayLike) -> Array:
     """[w]_x, the matrix with [w]_x v = w × v.
 
     Parameters
@@ -257,7 +259,7 @@ def skew(w):
     return out
 
 
-def rotvec_to_matrix(w):
+def rotvec_to_matrix(w: ArrayLike) -> Array:
     """exp([w]_x): the rotation by θ = |w| about w / |w| (the identity for w = 0).
 
     Parameters
@@ -288,7 +290,7 @@ def rotvec_to_matrix(w):
     return out
 
 
-def _rotvec(r, m):
+def _rotvec(r: Sequence[Real], m: Namespace) -> tuple[Real, Real, Real]:
     """θ k from the unit quaternion of r (w >= 0): θ = 2 atan2(|v|, w), accurate at 0 and π."""
     w, x, y, z = _shepperd(r, m)
     n2 = x * x + y * y + z * z
@@ -301,7 +303,7 @@ def _rotvec(r, m):
     return factor * x, factor * y, factor * z
 
 
-def matrix_to_rotvec(R, tol=DEFAULT_TOL):
+def matrix_to_rotvec(R: ArrayLike, tol: float = DEFAULT_TOL) -> Array:
     """The rotation vector w = θ k of a rotation matrix, θ in [0, π].
 
     Parameters
@@ -326,19 +328,19 @@ def matrix_to_rotvec(R, tol=DEFAULT_TOL):
     return _plus_zero(values, shape)
 
 
-def _plus_zero(values, shape):
+def _plus_zero(values: Any, shape: Optional[tuple[int, ...]]) -> Array:
     """The kernel's outputs as an array, -0.0 made 0.0 (in place: no second array)."""
     if shape is None:
-        return np.array(values) + 0.0
+        return cast(Array, np.array(values) + 0.0)
     values += 0.0
-    return values
+    return cast(Array, values)
 
 
 # ---------------------------------------------------------------------------------------
 # interpolation
 
 
-def slerp(R0, R1, t):
+def slerp(R0: ArrayLike, R1: ArrayLike, t: ArrayLike) -> Array:
     """Spherical linear interpolation from R0 (t = 0) to R1 (t = 1), along the shorter arc.
 
     R(t) = R0 exp(t log(R0^T R1)): constant angular speed about one fixed axis, the rotation
@@ -393,7 +395,7 @@ def slerp(R0, R1, t):
     if S == () and is_scalar(t):                           # one arc, one fraction: floats
         a, b = R0.ravel().tolist(), R1.ravel().tolist()
         w = _rotvec(_product(_transposed(a), b), SCALAR)
-        step = rotvec_entries(SCALAR, *(t * v for v in w))
+        step: Any = rotvec_entries(SCALAR, *(t * v for v in w))
         return np.array(_product(a, step)).reshape(3, 3)
     a, b = _entries(R0), _entries(R1)
     with np.errstate(over="ignore", under="ignore"):
@@ -404,24 +406,24 @@ def slerp(R0, R1, t):
     return out
 
 
-def _entries(R):
+def _entries(R: Any) -> list[Any]:
     """The nine entries R[..., i, j] (views), row-major."""
     return [R[..., i, j] for i in range(3) for j in range(3)]
 
 
-def _transposed(r):
+def _transposed(r: Sequence[Real]) -> list[Real]:
     """The entries of R^T from those of R."""
     return [r[j * 3 + i] for i in range(3) for j in range(3)]
 
 
-def _product(a, b):
+def _product(a: Sequence[Real], b: Sequence[Real]) -> list[Real]:
     """The entries of A B from those of A and B (row-major), the same sums in the same order
     for floats and arrays (a matrix product in BLAS may fuse or reorder them)."""
     return [a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j]
             for i in range(3) for j in range(3)]
 
 
-def _stacked(entries, shape):
+def _stacked(entries: Sequence[Real], shape: tuple[int, ...]) -> Array:
     """Matrices S+(3, 3) from their nine entries (arrays broadcasting to S, or scalars)."""
     out = np.empty(shape + (3, 3))
     for k, e in enumerate(entries):
@@ -429,7 +431,7 @@ def _stacked(entries, shape):
     return out
 
 
-def _endpoint(R, name):
+def _endpoint(R: ArrayLike, name: str) -> Array:
     """R checked as rotation matrices, as a float64 array; the error names the argument."""
     R = real_array(R, name)[0]
     try:
@@ -439,5 +441,5 @@ def _endpoint(R, name):
     return R
 
 
-def _nothing(r, m):
+def _nothing(r: Sequence[Real], m: Namespace) -> tuple[()]:
     return ()

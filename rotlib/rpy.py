@@ -8,12 +8,15 @@ the rotation about x "roll" and about z "yaw"; this text does the opposite. scip
 Inverse, accurate everywhere: φ from the first column (c_φ c_θ, s_φ c_θ, -s_θ), then θ and ψ
 from R_{z,-φ} R = R_{y,θ} R_{x,ψ}, whose second row is (0, c_ψ, -s_ψ) whatever θ is.
 """
+from typing import Sequence
+
 from ._backend import check_branch, check_degrees, matrix_from_angles, to_output_angles
 from .singularity import first_angle
 from .so3 import DEFAULT_TOL, apply_to_rotations
+from ._typing import Array, ArrayLike, Namespace, Real
 
 
-def _rpy_entries(m, f, t, p):
+def _rpy_entries(m: Namespace, f: Real, t: Real, p: Real) -> tuple[Real, ...]:
     cf, sf, ct, st, cp, sp = m.cos(f), m.sin(f), m.cos(t), m.sin(t), m.cos(p), m.sin(p)
     return (
         cf * ct, -sf * cp + cf * st * sp, sf * sp + cf * st * cp,
@@ -22,7 +25,8 @@ def _rpy_entries(m, f, t, p):
     )
 
 
-def rpy_to_matrix(phi, theta, psi, degrees=False):
+def rpy_to_matrix(phi: ArrayLike, theta: ArrayLike, psi: ArrayLike,
+                  degrees: bool = False) -> Array:
     """R = R_{z,φ} R_{y,θ} R_{x,ψ}: roll φ (about z0), pitch θ (y0), yaw ψ (x0).
 
     Parameters
@@ -46,7 +50,7 @@ def rpy_to_matrix(phi, theta, psi, degrees=False):
     return matrix_from_angles(_rpy_entries, phi, theta, psi, degrees=degrees)
 
 
-def _rpy(r, b, m):
+def _rpy(r: Sequence[Real], b: float, m: Namespace) -> tuple[Real, Real, Real]:
     r11, r12, r13, r21, r22, r23, r31, r32, r33 = r
     h, c, s, phi = first_angle(r11, r21, b, m)             # (r11, r21) = c_θ (c_φ, s_φ)
     theta = m.atan2(-r31, b * h)
@@ -54,7 +58,8 @@ def _rpy(r, b, m):
     return phi, theta, psi
 
 
-def matrix_to_rpy(R, branch=1, degrees=False, tol=DEFAULT_TOL):
+def matrix_to_rpy(R: ArrayLike, branch: int = 1, degrees: bool = False,
+                  tol: float = DEFAULT_TOL) -> Array:
     """Roll, pitch, yaw (φ, θ, ψ) with R = R_{z,φ} R_{y,θ} R_{x,ψ}.
 
     Parameters

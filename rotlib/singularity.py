@@ -5,16 +5,19 @@ at s_θ = 0 the first and last rotations share an axis and only φ ± ψ is dete
 RPY: the first column of R_{z,φ} R_{y,θ} R_{x,ψ} is (c_φ c_θ, s_φ c_θ, -s_θ), so
 hypot(r11, r21) = |c_θ|; at c_θ = 0 only φ ∓ ψ is determined.
 """
+from typing import Any, Optional
+
 import numpy as np
 
 from ._backend import InputTypeError
 from .so3 import DEFAULT_TOL, NotARotationError, apply_to_rotations
+from ._typing import ArrayLike, Bool, Namespace, Real
 
 #: "Singular" means zero to rounding: at or below this margin the text's convention phi = 0
 #: applies; above it the general formulas do (and stay accurate).
 SINGULAR_TOL = 1e-15
 
-def first_angle(a, b, branch, m):
+def first_angle(a: Real, b: Real, branch: float, m: Namespace) -> tuple[Real, Real, Real, Real]:
     """The first angle φ of a ZYZ or RPY triple, from the entry pair that carries it.
 
     ZYZ: (r13, r23) = s_θ (c_φ, s_φ); RPY: (r11, r21) = c_θ (c_φ, s_φ). With h = |(a, b)|
@@ -44,7 +47,7 @@ def first_angle(a, b, branch, m):
 _MARGIN_ENTRIES = {"zyz": (2, 5), "rpy": (0, 3)}   # (r13, r23) and (r11, r21), row-major
 
 
-def singular_margin(R, convention="zyz", tol=DEFAULT_TOL):
+def singular_margin(R: ArrayLike, convention: str = "zyz", tol: float = DEFAULT_TOL) -> Any:
     """Distance to gimbal lock: |sin θ| for ZYZ, |cos θ| for RPY (batched).
 
     Parameters
@@ -67,17 +70,18 @@ def singular_margin(R, convention="zyz", tol=DEFAULT_TOL):
     return values[0] if shape is None else values[..., 0]
 
 
-def zyz_singular_margin(R, tol=DEFAULT_TOL):
+def zyz_singular_margin(R: ArrayLike, tol: float = DEFAULT_TOL) -> Any:
     """|sin θ| of the ZYZ angles of ``R``: hypot(r13, r23). See :func:`singular_margin`."""
     return singular_margin(R, "zyz", tol)
 
 
-def rpy_singular_margin(R, tol=DEFAULT_TOL):
+def rpy_singular_margin(R: ArrayLike, tol: float = DEFAULT_TOL) -> Any:
     """|cos θ| of the RPY angles of ``R``: hypot(r11, r21). See :func:`singular_margin`."""
     return singular_margin(R, "rpy", tol)
 
 
-def near_gimbal_lock(R, convention="zyz", margin=None, tol=None):
+def near_gimbal_lock(R: ArrayLike, convention: str = "zyz", margin: Optional[float] = None,
+                     tol: Optional[float] = None) -> Bool:
     """Per sample: is ``R`` within ``margin`` of an Euler (ZYZ) or RPY singularity?
 
     A looser indicator than the library's own singular test (:data:`SINGULAR_TOL`), for lessons
@@ -123,7 +127,7 @@ def near_gimbal_lock(R, convention="zyz", margin=None, tol=None):
 _DEFAULT_MARGIN = 1e-6
 
 
-def check_margin(margin):
+def check_margin(margin: object) -> float:
     """``margin`` as a float: a real number in [0, 1] (|sin θ| and |cos θ| are)."""
     if type(margin) is bool or not isinstance(margin, (int, float, np.integer, np.floating)):
         raise InputTypeError(f"margin must be a real number, got {margin!r}")

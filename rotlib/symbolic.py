@@ -17,13 +17,18 @@ cos(theta)
 ...                           ("x", "delta", "fixed")]))
 R_{x,δ} R_{z,α} R_{x,θ} R_{z,φ} R_{y,β}
 """
+from typing import Any, Callable, Iterable
+
 import sympy as sp
 
 from .composition import product_order
 from .rigid import homogeneous_order
 
+#: a SymPy expression (SymPy ships no type information: to the checker it is Any)
+Expr = Any
 
-def _sym(value):
+
+def _sym(value: Any) -> Expr:
     """Numbers and expressions as they are; a name such as "beta" becomes a Symbol (plain
     sympify would turn it into the beta function)."""
     if isinstance(value, str) and value.isidentifier():
@@ -31,36 +36,36 @@ def _sym(value):
     return sp.sympify(value)
 
 
-def _angle(theta, degrees):
+def _angle(theta: Any, degrees: bool) -> Expr:
     theta = _sym(theta)
     return theta * sp.pi / 180 if degrees else theta
 
 
-def rotx(theta, degrees=False):
+def rotx(theta: Any, degrees: bool = False) -> sp.Matrix:
     """R_{x,θ} as a sympy Matrix."""
     t = _angle(theta, degrees)
     c, s = sp.cos(t), sp.sin(t)
     return sp.Matrix([[1, 0, 0], [0, c, -s], [0, s, c]])
 
 
-def roty(theta, degrees=False):
+def roty(theta: Any, degrees: bool = False) -> sp.Matrix:
     """R_{y,θ} as a sympy Matrix."""
     t = _angle(theta, degrees)
     c, s = sp.cos(t), sp.sin(t)
     return sp.Matrix([[c, 0, s], [0, 1, 0], [-s, 0, c]])
 
 
-def rotz(theta, degrees=False):
+def rotz(theta: Any, degrees: bool = False) -> sp.Matrix:
     """R_{z,θ} as a sympy Matrix."""
     t = _angle(theta, degrees)
     c, s = sp.cos(t), sp.sin(t)
     return sp.Matrix([[c, -s, 0], [s, c, 0], [0, 0, 1]])
 
 
-BASIC = {"x": rotx, "y": roty, "z": rotz}
+BASIC: dict[str, Callable[[Any, bool], sp.Matrix]] = {"x": rotx, "y": roty, "z": rotz}
 
 
-def compose(steps, degrees=False):
+def compose(steps: Iterable[Any], degrees: bool = False) -> sp.Matrix:
     """Symbolic :func:`rotlib.compose`: current-frame steps post-multiply, fixed pre-multiply."""
     R = sp.eye(3)
     for axis, angle in product_order(steps):
@@ -68,17 +73,18 @@ def compose(steps, degrees=False):
     return R
 
 
-def zyz_to_matrix(phi, theta, psi, degrees=False):
+def zyz_to_matrix(phi: Any, theta: Any, psi: Any, degrees: bool = False) -> sp.Matrix:
     """R_ZYZ = R_{z,φ} R_{y,θ} R_{z,ψ} as a sympy Matrix (unsimplified product)."""
     return rotz(phi, degrees) * roty(theta, degrees) * rotz(psi, degrees)
 
 
-def rpy_to_matrix(phi, theta, psi, degrees=False):
+def rpy_to_matrix(phi: Any, theta: Any, psi: Any, degrees: bool = False) -> sp.Matrix:
     """R = R_{z,φ} R_{y,θ} R_{x,ψ} (roll φ, pitch θ, yaw ψ in the text's naming)."""
     return rotz(phi, degrees) * roty(theta, degrees) * rotx(psi, degrees)
 
 
-def axis_angle_to_matrix(k, theta, degrees=False, normalize=True):
+def axis_angle_to_matrix(k: Any, theta: Any, degrees: bool = False,
+                         normalize: bool = True) -> sp.Matrix:
     """R_{k,θ} in the text's form, entries k_i k_j v_θ + c_θ δ_ij ∓ k_l s_θ, v_θ = 1 - c_θ.
 
     Parameters
@@ -114,14 +120,14 @@ def axis_angle_to_matrix(k, theta, degrees=False, normalize=True):
     ])
 
 
-def _vector(v, n, what):
+def _vector(v: Any, n: int, what: str) -> sp.Matrix:
     v = sp.Matrix([_sym(x) for x in v])
     if v.shape != (n, 1):
         raise ValueError(f"{what} must have {n} components, got {v.shape[0]}")
     return v
 
 
-def quaternion_to_matrix(q, normalize=True):
+def quaternion_to_matrix(q: Any, normalize: bool = True) -> sp.Matrix:
     """R(q) for q = (w, x, y, z), scalar first: the entries 1 - 2(y² + z²), 2(xy - wz), ...
 
     With ``normalize`` (as the numeric function) q is divided by its length; pass False when
@@ -144,7 +150,7 @@ def quaternion_to_matrix(q, normalize=True):
     ])
 
 
-def quaternion_multiply(p, q):
+def quaternion_multiply(p: Any, q: Any) -> sp.Matrix:
     """The Hamilton product p q as a 4-component sympy Matrix (scalar first)."""
     pw, px, py, pz = _vector(p, 4, "quaternion p")
     qw, qx, qy, qz = _vector(q, 4, "quaternion q")
@@ -154,13 +160,13 @@ def quaternion_multiply(p, q):
                       pw * qz + px * qy - py * qx + pz * qw])
 
 
-def skew(w):
+def skew(w: Any) -> sp.Matrix:
     """[w]_x, with [w]_x v = w × v."""
     x, y, z = _vector(w, 3, "vector")
     return sp.Matrix([[0, -z, y], [z, 0, -x], [-y, x, 0]])
 
 
-def rotvec_to_matrix(w):
+def rotvec_to_matrix(w: Any) -> sp.Matrix:
     """exp([w]_x) in closed form: I + sin θ/θ [w]_x + (1 - cos θ)/θ² [w]_x², θ = |w|.
 
     For w = θ k with k a unit vector of symbols, this is R_{k,θ} of the text (lesson 07
@@ -181,30 +187,30 @@ class ProductFormula:
     ``factors`` the ``(axis, angle)`` list in multiplication order, ``matrix`` the product.
     """
 
-    def __init__(self, steps, degrees=False):
+    def __init__(self, steps: Iterable[Any], degrees: bool = False) -> None:
         self.degrees = degrees
         self.factors = [(axis, _sym(angle)) for axis, angle in product_order(steps)]
 
-    def _angle_text(self, angle, render):
+    def _angle_text(self, angle: Expr, render: Callable[[Expr], str]) -> str:
         return render(angle) + ("°" if self.degrees else "")
 
-    def __str__(self):
+    def __str__(self) -> str:
         return " ".join(f"R_{{{a},{self._angle_text(t, lambda e: sp.pretty(e, use_unicode=True))}}}"
                         for a, t in self.factors)
 
-    def latex(self):
+    def latex(self) -> str:
         """The product as LaTeX, without dollar signs."""
         deg = "^\\circ" if self.degrees else ""
         return " ".join(f"R_{{{a},{sp.latex(t)}{deg}}}" for a, t in self.factors)
 
-    def _repr_latex_(self):
+    def _repr_latex_(self) -> str:
         return f"${self.latex()}$"
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"ProductFormula({self})"
 
     @property
-    def matrix(self):
+    def matrix(self) -> sp.Matrix:
         """The product as a sympy Matrix."""
         R = sp.eye(3)
         for axis, angle in self.factors:
@@ -212,7 +218,7 @@ class ProductFormula:
         return R
 
 
-def product_formula(steps, degrees=False):
+def product_formula(steps: Iterable[Any], degrees: bool = False) -> ProductFormula:
     """The product formula of a step sequence: see :class:`ProductFormula`."""
     return ProductFormula(steps, degrees)
 
@@ -220,7 +226,7 @@ def product_formula(steps, degrees=False):
 # ---- rigid motions: the text's H = [[R, d], [0, 1]], Rot_{x,a} and Trans_{x,a} ----
 
 
-def homogeneous(R, d):
+def homogeneous(R: Any, d: Any) -> sp.Matrix:
     """H = [[R, d], [0, 1]] as a 4x4 sympy Matrix (R 3x3, d three entries).
 
     Examples
@@ -237,7 +243,7 @@ def homogeneous(R, d):
     return sp.Matrix.vstack(sp.Matrix.hstack(R, d), sp.Matrix([[0, 0, 0, 1]]))
 
 
-def homogeneous_parts(H):
+def homogeneous_parts(H: Any) -> tuple[sp.Matrix, sp.Matrix]:
     """(R, d) of H = [[R, d], [0, 1]]: the upper-left 3x3 block and the last column's top."""
     H = sp.Matrix(H)
     if H.shape != (4, 4):
@@ -245,7 +251,7 @@ def homogeneous_parts(H):
     return H[:3, :3], H[:3, 3]
 
 
-def inverse_homogeneous(H):
+def inverse_homogeneous(H: Any) -> sp.Matrix:
     """[[R^T, -R^T d], [0, 1]], the inverse of H = [[R, d], [0, 1]] (no general inverse).
 
     Examples
@@ -259,14 +265,14 @@ def inverse_homogeneous(H):
     return homogeneous(R.T, -R.T * d)
 
 
-def homogeneous_rotation(axis, theta, degrees=False):
+def homogeneous_rotation(axis: str, theta: Any, degrees: bool = False) -> sp.Matrix:
     """The text's Rot_{axis,θ}: R_{axis,θ} and no translation."""
     if axis not in BASIC:
         raise ValueError(f"axis must be one of 'x', 'y', 'z', got {axis!r}")
     return homogeneous(BASIC[axis](theta, degrees), [0, 0, 0])
 
 
-def homogeneous_translation(axis, distance):
+def homogeneous_translation(axis: str, distance: Any) -> sp.Matrix:
     """The text's Trans_{axis,a}: a translation by ``distance`` along ``axis``."""
     if axis not in BASIC:
         raise ValueError(f"axis must be one of 'x', 'y', 'z', got {axis!r}")
@@ -275,7 +281,7 @@ def homogeneous_translation(axis, distance):
     return homogeneous(sp.eye(3), d)
 
 
-def compose_homogeneous(steps, degrees=False):
+def compose_homogeneous(steps: Iterable[Any], degrees: bool = False) -> sp.Matrix:
     """Symbolic :func:`rotlib.compose_homogeneous`: steps (kind, axis, value, frame), a
     current-frame step post-multiplies, a fixed-frame step pre-multiplies."""
     H = sp.eye(4)
@@ -285,13 +291,13 @@ def compose_homogeneous(steps, degrees=False):
     return H
 
 
-def transform_points(H, p):
+def transform_points(H: Any, p: Any) -> sp.Matrix:
     """R p + d, the point p (three entries) moved by H, as a 3-entry sympy Matrix."""
     R, d = homogeneous_parts(H)
     return R * _vector(p, 3, "point p") + d
 
 
-def transform_vectors(H, v):
+def transform_vectors(H: Any, v: Any) -> sp.Matrix:
     """R v, the free vector v (three entries) under H: the translation does not act."""
     R, _ = homogeneous_parts(H)
     return R * _vector(v, 3, "vector v")

@@ -8,8 +8,11 @@ translated to ``np.arctan2(y, x)``), and :func:`plot_roundtrip_error` compares t
 trip ``forward(inverse(R))`` with rotlib's, so that a learner sees why rotlib's inverse
 functions are not written that way.
 """
+from typing import Any, Callable, Optional, Sequence, cast
+
 import numpy as np
 import matplotlib.pyplot as plt
+from matplotlib.figure import Figure
 
 import rotlib as rl
 from rotlib.plot.frames import DPI
@@ -30,7 +33,7 @@ ERROR_FLOOR = 1e-18
 NAN_HEIGHT = 1.0
 
 
-def _entries(R):
+def _entries(R: Any) -> dict[str, Any]:
     """The nine entries r_ij of R (shape S+(3,3)) as arrays of shape S, 1-based names."""
     R = np.asarray(R, dtype=float)
     if R.shape[-2:] != (3, 3):
@@ -38,12 +41,12 @@ def _entries(R):
     return {f"r{i + 1}{j + 1}": R[..., i, j] for i in range(3) for j in range(3)}
 
 
-def _check_branch(branch):
+def _check_branch(branch: int) -> None:
     if branch not in (1, -1):
         raise ValueError(f"branch must be 1 or -1, got {branch!r}")
 
 
-def naive_matrix_to_zyz(R, branch=1):
+def naive_matrix_to_zyz(R: Any, branch: int = 1) -> Any:
     """ZYZ Euler angles by the text's formulas, typed in literally.
 
     ``theta = Atan2(r33, ±sqrt(1 - r33**2))``, ``phi = Atan2(±r13, ±r23)``,
@@ -71,7 +74,7 @@ def naive_matrix_to_zyz(R, branch=1):
     return np.stack([phi, theta, psi], axis=-1)
 
 
-def naive_matrix_to_rpy(R, branch=1):
+def naive_matrix_to_rpy(R: Any, branch: int = 1) -> Any:
     """Roll, pitch, yaw by the closed forms "similar to the Euler angles", read entry by entry.
 
     ``theta = Atan2(±hypot(r11, r21), -r31)``, ``phi = Atan2(±r11, ±r21)``,
@@ -100,7 +103,7 @@ def naive_matrix_to_rpy(R, branch=1):
     return np.stack([phi, theta, psi], axis=-1)
 
 
-def naive_matrix_to_axis_angle(R):
+def naive_matrix_to_axis_angle(R: Any) -> tuple[Any, Any]:
     """Axis and angle by the text's formulas, typed in literally.
 
     ``theta = acos((r11 + r22 + r33 - 1) / 2)`` and
@@ -129,15 +132,15 @@ def naive_matrix_to_axis_angle(R):
     return k, theta
 
 
-def _zyz_forward(a):
+def _zyz_forward(a: Any) -> Any:
     return rl.zyz_to_matrix(a[..., 0], a[..., 1], a[..., 2])
 
 
-def _rpy_forward(a):
+def _rpy_forward(a: Any) -> Any:
     return rl.rpy_to_matrix(a[..., 0], a[..., 1], a[..., 2])
 
 
-def _axis_angle_forward(k_theta):
+def _axis_angle_forward(k_theta: Any) -> Any:
     k, theta = k_theta
     # rotlib rejects a NaN axis; the naive formula's NaN must show up as a NaN error instead.
     bad = ~np.all(np.isfinite(k), axis=-1) | np.all(k == 0, axis=-1)
@@ -147,14 +150,14 @@ def _axis_angle_forward(k_theta):
 
 
 # kind -> (naive inverse, rotlib inverse, forward map)
-_KINDS = {
+_KINDS: dict[str, tuple[Callable[..., Any], Callable[..., Any], Callable[[Any], Any]]] = {
     "zyz": (naive_matrix_to_zyz, rl.matrix_to_zyz, _zyz_forward),
     "rpy": (naive_matrix_to_rpy, rl.matrix_to_rpy, _rpy_forward),
     "axis_angle": (naive_matrix_to_axis_angle, rl.matrix_to_axis_angle, _axis_angle_forward),
 }
 
 # kind -> [(label of the singular point, parameters at distance d from it)]
-_SINGULARITIES = {
+_SINGULARITIES: dict[str, Any] = {
     "zyz": [(r"$\theta \to 0$", lambda d: d), (r"$\theta \to \pi$", lambda d: np.pi - d)],
     "rpy": [(r"$\theta \to +\pi/2$", lambda d: np.pi / 2 - d),
             (r"$\theta \to -\pi/2$", lambda d: -np.pi / 2 + d)],
@@ -164,12 +167,12 @@ _SINGULARITIES = {
 _TITLES = {"zyz": "ZYZ Euler angles", "rpy": "roll-pitch-yaw", "axis_angle": "axis-angle"}
 
 
-def _check_kind(kind):
+def _check_kind(kind: str) -> None:
     if kind not in _KINDS:
         raise ValueError(f"kind must be one of {sorted(_KINDS)}, got {kind!r}")
 
 
-def roundtrip_error(R, kind, naive=False):
+def roundtrip_error(R: Any, kind: str, naive: bool = False) -> Any:
     """Frobenius norm of ``forward(inverse(R)) - R`` per matrix.
 
     Parameters
@@ -193,7 +196,7 @@ def roundtrip_error(R, kind, naive=False):
     return np.linalg.norm(forward(params) - R, axis=(-2, -1))
 
 
-def near_singular_samples(kind, distances, seed=0):
+def near_singular_samples(kind: str, distances: Any, seed: int = 0) -> Any:
     """Rotation matrices at the given distances from each singular point of ``kind``.
 
     The other parameters are drawn at random (seeded), and each matrix is passed through
@@ -229,7 +232,8 @@ def near_singular_samples(kind, distances, seed=0):
     return samples
 
 
-def plot_roundtrip_error(kind, n=120, seed=0, dmin=1e-12, dmax=1.0, axes=None):
+def plot_roundtrip_error(kind: str, n: int = 120, seed: int = 0, dmin: float = 1e-12,
+                         dmax: float = 1.0, axes: Optional[Sequence[Any]] = None) -> Figure:
     """Round-trip error of the text's naive inverse vs rotlib's, near each singularity.
 
     One panel per singular point (theta -> 0 and theta -> pi for ZYZ and axis-angle,
@@ -260,10 +264,11 @@ def plot_roundtrip_error(kind, n=120, seed=0, dmin=1e-12, dmax=1.0, axes=None):
         raise ValueError(f"need n >= 2 distances, got n={n}")
     d = np.logspace(np.log10(dmin), np.log10(dmax), int(n))
     samples = near_singular_samples(kind, d, seed=seed)
+    fig: Figure
     if axes is None:
         fig, axes = plt.subplots(1, len(samples), figsize=(10, 4), sharey=True,
                                  layout="constrained", dpi=DPI)
-    fig = axes[0].figure
+    fig = cast(Figure, axes[0].figure)
     for ax, (label, R) in zip(axes, samples):
         _error_panel(ax, d, R, kind, label)
     axes[0].set_ylabel(r"round-trip error $\|R' - R\|_F$")
@@ -271,7 +276,7 @@ def plot_roundtrip_error(kind, n=120, seed=0, dmin=1e-12, dmax=1.0, axes=None):
     return fig
 
 
-def _error_panel(ax, d, R, kind, label):
+def _error_panel(ax: Any, d: Any, R: Any, kind: str, label: str) -> None:
     """One panel: naive and rotlib errors against distance, and the epsilon line."""
     for naive, style, name in [(True, "o", "text's formulas (naive)"),
                                (False, "s", "rotlib")]:

@@ -10,6 +10,7 @@ notebook; show it on demand, never as a stored output.
 import io
 import pathlib
 import tempfile
+from typing import Any, Optional, Sequence
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -20,7 +21,8 @@ from rotlib.plot.frames import (DPI, FRAME_STYLES, check_steps, cumulative_frame
                                 rotation_axis, step_title)
 
 
-def interpolated_frames(steps, frames_per_step=6, degrees=False):
+def interpolated_frames(steps: list[Any], frames_per_step: int = 6,
+                        degrees: bool = False) -> list[Any]:
     """Frame matrices and titles of a sequence, each step's angle interpolated.
 
     Parameters
@@ -54,8 +56,8 @@ def interpolated_frames(steps, frames_per_step=6, degrees=False):
     return items
 
 
-def animate_sequence(steps, frames_per_step=6, degrees=False, interval=120, size=3.6,
-                     dpi=DPI):
+def animate_sequence(steps: Sequence[Any], frames_per_step: int = 6, degrees: bool = False,
+                     interval: int = 120, size: float = 3.6, dpi: int = DPI) -> FuncAnimation:
     """Animate a ``compose`` sequence, each step's angle growing from 0 to its value.
 
     Parameters
@@ -91,9 +93,9 @@ def animate_sequence(steps, frames_per_step=6, degrees=False, interval=120, size
     for set_labels in (ax.set_xticklabels, ax.set_yticklabels, ax.set_zticklabels):
         set_labels([])  # every frame redraws every text: fewer texts, faster embedding
     draw_frame(ax, np.eye(3), label=0, alpha=0.2, linestyle=":")
-    drawn = []
+    drawn: list[Any] = []
 
-    def update(n):
+    def update(n: int) -> list[Any]:
         for artist in drawn:
             artist.remove()
         before, moving, k, title = items[n]
@@ -118,7 +120,7 @@ _ICON_GLYPHS = {
 }
 
 
-def animation_html(anim):
+def animation_html(anim: FuncAnimation) -> str:
     """``anim.to_jshtml()`` with the player's icon-font buttons drawn as Unicode glyphs.
 
     Parameters
@@ -149,17 +151,18 @@ class AnimatedPNG:
         Number of frames.
     """
 
-    def __init__(self, data, n_frames):
+    def __init__(self, data: bytes, n_frames: int) -> None:
         self.data, self.n_frames = data, n_frames
 
-    def _repr_png_(self):
+    def _repr_png_(self) -> bytes:
         return self.data
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"animated PNG, {self.n_frames} frames"
 
 
-def animation_png(anim, fps=None, hold=1.0):
+def animation_png(anim: FuncAnimation, fps: Optional[float] = None,
+                  hold: float = 1.0) -> AnimatedPNG:
     """All frames of `anim` as one looping animated PNG, for a stored notebook output.
 
     The bytes depend only on the drawing (no time stamp, no file name), so running the
@@ -183,7 +186,8 @@ def animation_png(anim, fps=None, hold=1.0):
 
     with tempfile.TemporaryDirectory() as folder:
         path = pathlib.Path(folder) / "animation.png"   # the .png suffix makes Pillow write APNG
-        anim.save(path, writer="pillow", fps=fps, dpi="figure")  # fps None: the interval's
+        # matplotlib takes a float fps and dpi="figure", though its stubs say int and float
+        anim.save(path, writer="pillow", fps=fps, dpi="figure")  # type: ignore[arg-type]  # fps None: the interval's
         with Image.open(path) as drawn:
             frames = [frame.copy() for frame in ImageSequence.Iterator(drawn)]
             step = drawn.info["duration"]

@@ -3,8 +3,12 @@
 Colours follow the usual convention everywhere in the course: x red, y green, z blue.
 """
 
+from typing import Any, Iterable, Optional, Sequence
+
 import numpy as np
 import matplotlib.pyplot as plt
+from matplotlib.figure import Figure
+from matplotlib.legend import Legend
 
 AXIS_NAMES = ("x", "y", "z")
 AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
@@ -15,7 +19,7 @@ DPI = 100
 
 #: How a frame is drawn by its role in a picture: the frame a step starts from (faded,
 #: dashed, shorter), a frame passed on the way (dash-dot), the frame reached (solid).
-FRAME_STYLES = {
+FRAME_STYLES: dict[str, dict[str, Any]] = {
     "before": dict(alpha=0.35, length=0.8, linestyle="--"),
     "between": dict(alpha=0.8, length=0.9, linestyle="-."),
     "after": dict(alpha=1.0, length=1.0, linestyle="-"),
@@ -26,7 +30,7 @@ FRAME_STYLES = {
 _SUBSCRIPTS = str.maketrans("0123456789aehijklmnoprstuvx", "₀₁₂₃₄₅₆₇₈₉ₐₑₕᵢⱼₖₗₘₙₒₚᵣₛₜᵤᵥₓ")
 
 
-def subscript(label):
+def subscript(label: object) -> str:
     """Return `label` as a subscript: Unicode where it exists ("1" -> "₁", "a" -> "ₐ"),
     else matplotlib mathtext ("b" -> "$_{b}$"), so frames o_a, o_b are labelled x_a, y_b.
 
@@ -46,7 +50,8 @@ def subscript(label):
     return f"$_{{{label}}}$"
 
 
-def draw_frame(ax, R, origin=(0, 0, 0), label="", length=1.0, alpha=1.0, linestyle="-"):
+def draw_frame(ax: Any, R: Any, origin: Sequence[float] = (0, 0, 0), label: object = "",
+               length: float = 1.0, alpha: float = 1.0, linestyle: str = "-") -> list[Any]:
     """Draw the frame whose axes are the columns of `R`.
 
     Parameters
@@ -88,7 +93,7 @@ def draw_frame(ax, R, origin=(0, 0, 0), label="", length=1.0, alpha=1.0, linesty
     return arrows + texts
 
 
-def new_figure(width, height):
+def new_figure(width: float, height: float) -> Figure:
     """A matplotlib figure of `width` x `height` inches at the course's resolution :data:`DPI`.
 
     Parameters
@@ -103,7 +108,7 @@ def new_figure(width, height):
     return plt.figure(figsize=(width, height), dpi=DPI)
 
 
-def new_axes3d(ax=None, title="", limits=1.2):
+def new_axes3d(ax: Any = None, title: str = "", limits: float = 1.2) -> Any:
     """Return a 3D Axes ready for frames: equal aspect, axes labelled x₀ y₀ z₀.
 
     Parameters
@@ -144,7 +149,7 @@ def new_axes3d(ax=None, title="", limits=1.2):
 # Sequences of basic rotations (the steps of ``rotlib.compose``)
 # ---------------------------------------------------------------------------
 
-def check_steps(steps, degrees=False):
+def check_steps(steps: Any, degrees: bool = False) -> list[tuple[Any, ...]]:
     """Validate `steps` exactly as :func:`rotlib.compose` does and return them as a list.
 
     Parameters
@@ -166,7 +171,7 @@ def check_steps(steps, degrees=False):
     return [tuple(step) for step in steps]
 
 
-def cumulative_frames(steps, degrees=False):
+def cumulative_frames(steps: Sequence[Any], degrees: bool = False) -> list[Any]:
     """The frames R_0^0 = I, R_1^0, ..., R_n^0 after each step of a sequence.
 
     Parameters
@@ -186,7 +191,7 @@ def cumulative_frames(steps, degrees=False):
     return [rl.compose(steps[:i], degrees=degrees) for i in range(len(steps) + 1)]
 
 
-def rotation_axis(step, R_before):
+def rotation_axis(step: Sequence[Any], R_before: Any) -> Any:
     """The unit axis, in base coordinates, that `step` rotates about.
 
     A "current" step turns about an axis of the frame it starts from (a column of
@@ -197,13 +202,13 @@ def rotation_axis(step, R_before):
     return np.asarray(R_before)[:, j] if frame == "current" else np.eye(3)[:, j]
 
 
-def format_angle(angle, degrees=False):
+def format_angle(angle: Any, degrees: bool = False) -> str:
     """``"90°"`` for an angle in radians (or in degrees if `degrees`)."""
     value = float(angle) if degrees else float(np.degrees(angle))
     return f"{value:.4g}°"
 
 
-def step_title(i, step, degrees=False):
+def step_title(i: int, step: Sequence[Any], degrees: bool = False) -> str:
     """Panel title of step `i` (1-based): "2. rotate 90° about the fixed z₀".
 
     A current axis belongs to frame i-1, the frame the step starts from.
@@ -213,14 +218,15 @@ def step_title(i, step, degrees=False):
     return f"{i}. rotate {format_angle(angle, degrees)} about the {frame} {axis}{subscript(owner)}"
 
 
-def draw_axis_line(ax, k, length=1.1):
+def draw_axis_line(ax: Any, k: Any, length: float = 1.1) -> Any:
     """Draw the rotation axis `k` as a dashed black line through the origin."""
     k = np.asarray(k, dtype=float) * length
     (line,) = ax.plot(*np.stack([-k, k]).T, color="black", linestyle=":", linewidth=1.5)
     return line
 
 
-def plot_sequence(steps, degrees=False, ncols=3, size=3.2):
+def plot_sequence(steps: Sequence[Any], degrees: bool = False, ncols: int = 3,
+                  size: float = 3.2) -> Figure:
     """One small 3D panel per step of a ``compose`` sequence.
 
     Each panel shows the frame before the step (faded, dashed), the frame after it
@@ -258,14 +264,14 @@ def plot_sequence(steps, degrees=False, ncols=3, size=3.2):
     return fig
 
 
-def product_label(pairs, degrees=False):
+def product_label(pairs: Iterable[tuple[str, Any]], degrees: bool = False) -> str:
     """Mathtext product such as ``$R_{y,30°} R_{z,90°}$`` for (axis, angle) pairs."""
     factors = [rf"R_{{{axis},{format_angle(angle, degrees)[:-1]}^\circ}}"
                for axis, angle in pairs]
     return "$" + r"\,".join(factors) + "$"
 
 
-def style_legend(fig, entries):
+def style_legend(fig: Figure, entries: Sequence[tuple[str, str]]) -> Legend:
     """A figure legend that explains the frame styles: `entries` is [(role, text), ...]."""
     from matplotlib.lines import Line2D
 
@@ -275,7 +281,8 @@ def style_legend(fig, entries):
                       ncol=len(entries), fontsize=9, frameon=False, handlelength=3)
 
 
-def plot_fixed_vs_current(steps, degrees=False, size=4.2):
+def plot_fixed_vs_current(steps: Sequence[Any], degrees: bool = False,
+                          size: float = 4.2) -> Figure:
     """The same axis/angle list applied about current axes and about fixed axes.
 
     Left: every step about the current frame (post-multiply,

@@ -12,9 +12,11 @@ one the same way at ``theta = ±pi/2``.
 static grid of panels for a page that must not change.
 """
 import base64
+from typing import Any, Optional, Sequence
 
 import numpy as np
 import matplotlib.pyplot as plt
+from matplotlib.figure import Figure
 
 import rotlib as rl
 from rotlib.plot.frames import draw_frame, new_axes3d, new_figure
@@ -22,7 +24,7 @@ from rotlib.plot.frames import draw_frame, new_axes3d, new_figure
 __all__ = ["gimbal_axes", "draw_gimbal", "plot_gimbal_lock", "explorer_figure", "gimbal_explorer"]
 
 # convention -> (forward map, the three rotation axes as (axis letter, frame label))
-_CONVENTIONS = {
+_CONVENTIONS: dict[str, Any] = {
     "zyz": (rl.zyz_to_matrix, (("z", "z_0"), ("y", "y_a"), ("z", "z_b"))),
     "rpy": (rl.rpy_to_matrix, (("z", "z_0"), ("y", "y_a"), ("x", "x_b"))),
 }
@@ -39,20 +41,21 @@ _AXIS_STYLES = (dict(color="tab:purple", linestyle="-", linewidth=4, alpha=0.45)
                 dict(color="black", linestyle="--", linewidth=2, alpha=0.9))
 
 
-def _check_convention(convention):
+def _check_convention(convention: str) -> None:
     if convention not in _CONVENTIONS:
         raise ValueError(f"convention must be one of {sorted(_CONVENTIONS)}, "
                          f"got {convention!r}")
 
 
-def _radians(angles, degrees):
+def _radians(angles: Any, degrees: bool) -> Any:
     angles = np.asarray(angles, dtype=float)
     if angles.shape != (3,) or not np.all(np.isfinite(angles)):
         raise ValueError(f"expected three finite angles (phi, theta, psi), got {angles!r}")
     return np.deg2rad(angles) if degrees else angles
 
 
-def gimbal_axes(phi, theta, psi, convention="zyz", degrees=False):
+def gimbal_axes(phi: float, theta: float, psi: float, convention: str = "zyz",
+                degrees: bool = False) -> Any:
     """The three axes the rotations turn about, in the fixed frame.
 
     The k-th axis is the k-th basic axis carried by the first k-1 rotations (a rotation
@@ -80,7 +83,7 @@ def gimbal_axes(phi, theta, psi, convention="zyz", degrees=False):
     return np.array(axes)
 
 
-def _lock_note(convention, theta):
+def _lock_note(convention: str, theta: float) -> str:
     """The one-line verdict on the panel: which combination is all that matters, if any."""
     s = abs(np.cos(theta)) if convention == "rpy" else abs(np.sin(theta))
     if s > 1e-9:
@@ -91,7 +94,8 @@ def _lock_note(convention, theta):
         r"gimbal lock: only $\phi - \psi$ matters"
 
 
-def draw_gimbal(ax, phi, theta, psi, convention="zyz", degrees=False, title=None):
+def draw_gimbal(ax: Any, phi: float, theta: float, psi: float, convention: str = "zyz",
+                degrees: bool = False, title: Optional[str] = None) -> Any:
     """Draw the frame of (phi, theta, psi) and the three rotation axes on a 3D axes.
 
     Parameters
@@ -113,7 +117,7 @@ def draw_gimbal(ax, phi, theta, psi, convention="zyz", degrees=False, title=None
     forward, names = _CONVENTIONS[convention]
     rad = _radians([phi, theta, psi], degrees)
     for k, (axis, (_, frame_axis), style) in enumerate(
-            zip(gimbal_axes(*rad, convention=convention), names, _AXIS_STYLES)):
+            zip(gimbal_axes(rad[0], rad[1], rad[2], convention=convention), names, _AXIS_STYLES)):
         line = np.outer([-AXIS_REACH, AXIS_REACH], axis)
         ax.plot(line[:, 0], line[:, 1], line[:, 2],
                 label=f"axis {k + 1}: ${frame_axis}$ (${_ANGLE_NAMES[k]}$)", **style)
@@ -131,8 +135,9 @@ def draw_gimbal(ax, phi, theta, psi, convention="zyz", degrees=False, title=None
     return ax
 
 
-def plot_gimbal_lock(pairs=((90, -30), (0, 60), (-90, 150)), thetas=(0, 45), convention="zyz",
-                     degrees=True):
+def plot_gimbal_lock(pairs: Sequence[tuple[float, float]] = ((90, -30), (0, 60), (-90, 150)),
+                     thetas: Sequence[float] = (0, 45), convention: str = "zyz",
+                     degrees: bool = True) -> Figure:
     """A fixed grid of panels: same ``phi + psi``, singular vs regular theta.
 
     Row r uses ``theta = thetas[r]``; column c uses ``(phi, psi) = pairs[c]``.  With the
@@ -173,10 +178,10 @@ def plot_gimbal_lock(pairs=((90, -30), (0, 60), (-90, 150)), thetas=(0, 45), con
 
 
 #: Slider start values (degrees): phi, psi, and theta per convention (at gimbal lock).
-_START = {"phi": 60.0, "psi": 30.0, "theta": {"zyz": 0.0, "rpy": 90.0}}
+_START: dict[str, Any] = {"phi": 60.0, "psi": 30.0, "theta": {"zyz": 0.0, "rpy": 90.0}}
 
 
-def explorer_figure(phi, theta, psi, convention="zyz"):
+def explorer_figure(phi: float, theta: float, psi: float, convention: str = "zyz") -> Figure:
     """The explorer's picture for one slider setting (degrees): frame, axes and legend.
 
     Parameters
@@ -196,15 +201,15 @@ def explorer_figure(phi, theta, psi, convention="zyz"):
     return fig
 
 
-def _explorer_plot(convention):
+def _explorer_plot(convention: str) -> Any:
     """The function the sliders call: one fresh figure per slider move."""
-    def show(phi, theta, psi):
+    def show(phi: float, theta: float, psi: float) -> None:
         explorer_figure(phi, theta, psi, convention)
         plt.show()
     return show
 
 
-def _png(fig):
+def _png(fig: Figure) -> bytes:
     """The PNG bytes of `fig` (closed afterwards), as the notebook's inline backend draws it."""
     import io
 
@@ -214,7 +219,7 @@ def _png(fig):
     return buf.getvalue()
 
 
-def gimbal_explorer(convention="zyz"):
+def gimbal_explorer(convention: str = "zyz") -> Any:
     """Sliders for phi, theta, psi (degrees) that redraw the frame and the rotation axes.
 
     The widget's stored output carries a picture of its start setting: a front end that
@@ -243,10 +248,10 @@ def gimbal_explorer(convention="zyz"):
                ha="center", fontsize=9, style="italic")
     picture = base64.b64encode(_png(still))
 
-    class Explorer(widgets.interactive):
-        def _repr_mimebundle_(self, **kwargs):
+    class Explorer(widgets.interactive):  # type: ignore[misc]  # ipywidgets is untyped
+        def _repr_mimebundle_(self, **kwargs: Any) -> dict[str, Any]:
             # the sliders where widgets work; elsewhere the start picture and a sentence
-            bundle = super()._repr_mimebundle_(**kwargs)
+            bundle: dict[str, Any] = super()._repr_mimebundle_(**kwargs)
             bundle["image/png"] = picture.decode("ascii")
             bundle["text/plain"] = ("Sliders for phi, theta, psi: run this cell in a "
                                     "running notebook to move them.")

@@ -12,6 +12,7 @@ from collections.abc import Mapping, Sequence
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.animation import FuncAnimation
+from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from numpy.typing import ArrayLike, NDArray
@@ -99,7 +100,7 @@ def plot_tip_paths(paths: Mapping[str, ArrayLike], body_axes: Sequence[int] = (0
             ax.plot(*R_t[:, :, j].T, color=color, linestyle=style, linewidth=2.2, label=label)
         ax.scatter(*first[0, :, j], color="k", s=30, marker="o")
         ax.scatter(*first[-1, :, j], color="k", s=30, marker="s")
-        ax.view_init(elev=25, azim=35)  # type: ignore[attr-defined]
+        ax.view_init(elev=25, azim=35)
         if n == 0:
             ax.legend(loc="upper left", fontsize=9)
     if title:
@@ -162,12 +163,12 @@ def animate_paths(paths: Mapping[str, ArrayLike], t: ArrayLike | None = None,
         for j, color in enumerate(AXIS_COLORS):             # the target, faded, and the base axes
             ax.plot(*np.c_[np.zeros(3), R_t[-1][:, j]], color=color, linewidth=1, linestyle=":")
             ax.plot(*np.c_[np.zeros(3), 1.1 * np.eye(3)[j]], color="0.75", linewidth=0.8)
-        ax.view_init(elev=25, azim=35)  # type: ignore[attr-defined]
+        ax.view_init(elev=25, azim=35)
         axis_lines = [ax.plot([], [], [], color=color, linewidth=3)[0] for color in AXIS_COLORS]
         tip_lines = [ax.plot([], [], [], color=color, linewidth=1)[0] for color in AXIS_COLORS]
         panels.append((R_t, axis_lines, tip_lines))
 
-    def draw(i: int) -> list[object]:
+    def draw(i: int) -> list[Artist]:
         upto = int(samples[i])
         clock.set_text(f"t = {t[upto]:.2f}")
         for R_t, axis_lines, tip_lines in panels:
