@@ -37,7 +37,7 @@ def measure(op, n):
         args = (q[:, :3].copy(),)
     elif op == "axis_angle_to_matrix":
         args = (q[:, :3].copy(), q[:, 3].copy())
-    elif op == "zyz_to_matrix":
+    elif op in ("zyz_to_matrix", "rpy_to_matrix"):
         args = tuple(rng.uniform(-3, 3, (3, n)))
     else:
         R = rl.quaternion_to_matrix(q)

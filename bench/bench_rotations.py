@@ -27,6 +27,7 @@ import argparse
 import os
 import platform
 import statistics
+import subprocess
 import sys
 import time
 import timeit
@@ -125,6 +126,21 @@ def operations():
         Op("nearest_rotation", 1, "noisy", rl.nearest_rotation,
            _scipy_nearest if sp else None, None, rl.nearest_rotation,
            _scipy_nearest if sp else None),
+        # the quaternion and rotation-vector maps (scipy's quaternions in rotlib's order)
+        Op("matrix -> quaternion", 3, "inverse", rl.matrix_to_quaternion,
+           (lambda R: Rotation.from_matrix(R).as_quat(scalar_first=True)) if sp else None,
+           None, rl.matrix_to_quaternion,
+           (lambda R: Rotation.from_matrix(R).as_quat(scalar_first=True)) if sp else None),
+        Op("matrix -> rotvec", 3, "inverse", rl.matrix_to_rotvec,
+           (lambda R: Rotation.from_matrix(R).as_rotvec()) if sp else None, None,
+           rl.matrix_to_rotvec, (lambda R: Rotation.from_matrix(R).as_rotvec()) if sp else None),
+        Op("quaternion -> matrix", 1, "quaternion", rl.quaternion_to_matrix,
+           (lambda q: Rotation.from_quat(q, scalar_first=True).as_matrix()) if sp else None,
+           None, rl.quaternion_to_matrix,
+           (lambda q: Rotation.from_quat(q, scalar_first=True).as_matrix()) if sp else None),
+        Op("rotvec -> matrix", 1, "rotvec", rl.rotvec_to_matrix,
+           (lambda w: Rotation.from_rotvec(w).as_matrix()) if sp else None, None,
+           rl.rotvec_to_matrix, (lambda w: Rotation.from_rotvec(w).as_matrix()) if sp else None),
     ]
 
 
@@ -141,12 +157,17 @@ def batch_inputs(n, seed=1):
     k /= np.linalg.norm(k, axis=1, keepdims=True)
     theta = rng.uniform(0, np.pi, n)
     noisy = R + rng.normal(scale=1e-3, size=R.shape)      # e.g. a rotation integrated over time
+    q = rng.normal(size=(n, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    w = k * theta[:, None]
     return {
         "inverse": {"rotlib": (R,), "scipy": (R,)},
         "noisy": {"rotlib": (noisy,), "scipy": (noisy,)},
         "zyz": {"rotlib": tuple(angles), "scipy": (angles.T.copy(),)},
         "rpy": {"rotlib": tuple(angles), "scipy": (angles.T.copy(),)},
         "axis-angle": {"rotlib": (k, theta), "scipy": (k, theta)},
+        "quaternion": {"rotlib": (q,), "scipy": (q,)},
+        "rotvec": {"rotlib": (w,), "scipy": (w,)},
     }
 
 
@@ -162,6 +183,10 @@ def single_inputs(batch):
         "zyz": {"rotlib": angles, "scipy": (np.array(angles),)},
         "rpy": {"rotlib": angles, "scipy": (np.array(angles),)},
         "axis-angle": {"rotlib": (k[0], float(t[0])), "scipy": (k[0], float(t[0]))},
+        "quaternion": {"rotlib": (batch["quaternion"]["rotlib"][0][0],),
+                       "scipy": (batch["quaternion"]["rotlib"][0][0],)},
+        "rotvec": {"rotlib": (batch["rotvec"]["rotlib"][0][0],),
+                   "scipy": (batch["rotvec"]["rotlib"][0][0],)},
     }
 
 
@@ -334,12 +359,110 @@ def environment():
 
 
 SIZES = (1_000, 10_000, 100_000, 1_000_000)
+#: the batch sizes of the summary table (N = 1 is a batch of one: shape (1, 3, 3) ...)
+SUMMARY_SIZES = (1, 10, 100, 10_000, 1_000_000)
+MEMORY_N = 10_000_000
 
 
-def run(n, n_t3d, n_acc, n_busy):
+def memcpy_bandwidth(nbytes=256 * 2 ** 20, repeat=5):
+    """Bytes per second moved by a large copy (each byte read once and written once): the
+    rate a one-pass map cannot beat."""
+    src = np.ones(nbytes // 8)
+    dst = np.empty_like(src)
+    best = min(timeit.repeat(lambda: np.copyto(dst, src), number=1, repeat=repeat))
+    return 2 * nbytes / best
+
+
+def nbytes(values):
+    return sum(np.asarray(v).nbytes for v in (values if isinstance(values, tuple) else (values,)))
+
+
+def floor_fraction(op, args, rate, bandwidth):
+    """The memory-bound floor (read the input, write the output at `bandwidth`) over
+    rotlib's time for the batch `args`: 1.0 would be a map as fast as a copy."""
+    n = len(args[0])
+    moved = nbytes(args) + nbytes(op.rotlib(*args))
+    return (moved / bandwidth) / (n / rate)
+
+
+def timed_rate(fn, args, repeat=5, run_seconds=0.05):
+    """Rotations per second of fn(*args), best of `repeat` runs of about `run_seconds` each
+    (one call sets the number of calls per run: tiny batches get thousands)."""
+    n = len(args[0])
+    start = time.perf_counter()
+    fn(*args)
+    number = max(1, int(run_seconds / max(time.perf_counter() - start, 1e-7)))
+    best = min(timeit.repeat(lambda: fn(*args), number=number, repeat=repeat)) / number
+    return n / best
+
+
+def peak_memory_ratio(op, n=MEMORY_N):
+    """Peak resident set above the start over the output's size, at N = n: one process per
+    map, by bench/bench_memory.py."""
+    script = Path(__file__).resolve().parent / "bench_memory.py"
+    run = subprocess.run([sys.executable, str(script), "--n", str(n), "--one",
+                          op.rotlib.__name__], capture_output=True, text=True, check=True)
+    size, peak, _ = map(int, run.stdout.split())
+    return peak / size
+
+
+def summary(ops, batch, single, n, bandwidth, memory=True):
+    """The one table: ratio to scipy at every summary size, single call, floor fraction at
+    N = n, peak memory at N = MEMORY_N, against the goals."""
+    rows = []
+    for op in ops:
+        if op.scipy is None:
+            continue
+        ins, one = batch[op.kind], single[op.kind]
+        by_size = [timed_rate(op.rotlib, subset(ins["rotlib"], m))
+                   / timed_rate(op.scipy, subset(ins["scipy"], m)) for m in SUMMARY_SIZES]
+        one_ratio = latency(op.rotlib_one, one["rotlib"]) / latency(op.scipy_one, one["scipy"])
+        args = subset(ins["rotlib"], n)
+        floor = floor_fraction(op, args, throughput(op.rotlib, args), bandwidth)
+        mem = peak_memory_ratio(op) if memory else None
+        goal = 3.0 if op.kind in ("inverse", "noisy") and op.name != "nearest_rotation" else 1.0
+        misses = [f"N={m:.0e}" for m, x in zip(SUMMARY_SIZES, by_size)
+                  if m >= 10 and x < 1.0 or m >= 10_000 and x < goal]
+        if one_ratio > 0.25:
+            misses.append("single")
+        if mem is not None and mem > 1.3:
+            misses.append("memory")
+        rows.append([op.name] + [f"{x:.2f}x" for x in by_size]
+                    + [f"{one_ratio:.2f}", f"{100 * floor:.0f} %",
+                       "-" if mem is None else f"{mem:.2f}x",
+                       f">= 1x; >= {goal:g}x at N >= 1e4", ", ".join(misses) or "met"])
+        print(f"  summarised {op.name}", file=sys.stderr, flush=True)
+    header = (["operation"] + [f"N = {m:.0e}" if m >= 10_000 else f"N = {m}"
+                               for m in SUMMARY_SIZES]
+              + ["single call, time / scipy's", f"floor fraction (N = {n:.0e})",
+                 f"peak memory / output (N = {MEMORY_N:.0e})", "speed goal", "misses"])
+    return table(header, rows)
+
+
+def load_line(before, after, bandwidth):
+    return (f"Load average (1, 5, 15 min) at the start {before[0]:.2f}, {before[1]:.2f}, "
+            f"{before[2]:.2f}; at the end {after[0]:.2f}, {after[1]:.2f}, {after[2]:.2f}. "
+            f"memcpy bandwidth {bandwidth / 1e9:.1f} GB/s (read + write).")
+
+
+SUMMARY_TEXT = (
+    "Summary: throughput ratio rotlib/scipy by batch size (best of 5 each); single call, "
+    "rotlib's time over scipy's (median; goal <= 0.25); the memory-bound floor (input read "
+    "and output written at the memcpy bandwidth) over rotlib's time; peak resident memory "
+    "over the output's size (bench_memory.py, one process per map; goal <= 1.3x):")
+
+
+def run(n, n_t3d, n_acc, n_busy, memory=True, summary_only=False):
+    load_before = os.getloadavg()
     ops = operations()
     batch = batch_inputs(max(n, max(SIZES)))
     single = single_inputs(batch)
+    bandwidth = memcpy_bandwidth()
+    summary_table = summary(ops, batch, single, n, bandwidth, memory)
+    if summary_only:
+        return "\n".join([f"N = {n:,} rotations. {environment()}",
+                          load_line(load_before, os.getloadavg(), bandwidth), "",
+                          SUMMARY_TEXT, summary_table])
     speed_rows, size_rows, latency_rows, memory_rows = [], [], [], []
     for op in ops:
         ins, one = batch[op.kind], single[op.kind]
@@ -392,8 +515,13 @@ def run(n, n_t3d, n_acc, n_busy):
                                                       if lib == "rotlib" else ["", ""])
                  for lib in alone]
 
+    load_after = os.getloadavg()
     out = [
         f"N = {n:,} rotations (transforms3d: a Python loop over {n_t3d:,}). {environment()}",
+        load_line(load_before, load_after, bandwidth),
+        "",
+        SUMMARY_TEXT,
+        summary_table,
         "",
         "Throughput, million rotations per second (best of 3):",
         table(["operation", "rotlib", "scipy", "transforms3d", "rotlib/scipy", "target",
@@ -439,11 +567,16 @@ def main(argv=None):
                         help="rotations per accuracy set")
     parser.add_argument("--n-busy", type=int, default=2_000_000,
                         help="matrices of the busy-thread case")
+    parser.add_argument("--summary-only", action="store_true",
+                        help="only the summary table (ratios by N, single call, floor, memory)")
+    parser.add_argument("--no-memory", action="store_true",
+                        help="skip the peak-memory column (N = 1e7: ~3 GB per map)")
     args = parser.parse_args(argv)
     if Rotation is None:
         print("scipy is not installed: only rotlib's columns are filled", file=sys.stderr)
     start = time.perf_counter()
-    print(run(args.n, args.n_t3d, args.n_accuracy, args.n_busy))
+    print(run(args.n, args.n_t3d, args.n_accuracy, args.n_busy, not args.no_memory,
+              args.summary_only))
     print(f"\n(benchmark took {time.perf_counter() - start:.0f} s)")
 
 
