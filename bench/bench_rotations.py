@@ -63,7 +63,7 @@ except ImportError:
 
 @dataclass
 class Op:
-    """One operation, its targets (issue 2) and its implementations."""
+    """One operation, its targets and its implementations."""
 
     name: str
     speed_target: float                       # rotlib throughput / scipy throughput, at least
@@ -93,7 +93,7 @@ def _scipy_nearest(M):
 
 
 def operations():
-    """The six operations of issue 2 and nearest_rotation (issue 12)."""
+    """The inverse and forward maps, and nearest_rotation."""
     sp = Rotation is not None
     t3 = transforms3d is not None
     return [
