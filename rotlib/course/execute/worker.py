@@ -193,6 +193,8 @@ class Worker:
         """Stop the worker and whatever still runs below it."""
         sandbox.kill_tree(self.proc.pid, reap=False)
         self.proc.wait()
+        for stream in (self.proc.stdin, self.proc.stdout):
+            stream.close()   # the pipes, or a long grading process runs out of descriptors
         self._free_slot()
 
     def _free_slot(self):
