@@ -244,3 +244,16 @@ def test_a_merge_finds_copies_across_shards(course, tmp_path):
         rows = {r["student"]: r for r in csv.DictReader(f)}
     assert len(rows) == len(ROSTER) and rows["bob"]["status"] == "no submission"
     assert (rows["alice"]["fixed"], rows["carol"]["fixed"]) == ("2", "0")
+
+
+def test_no_copy_notes_without_a_secret():
+    # everyone then has the public numbers: an answer "right for alice's numbers" would be an
+    # accusation with no basis (a teacher trial saw one for a student who used a forbidden call)
+    from rotlib.course.grade.copies import copy_notes
+    from rotlib.course.grade.exercise import load_set
+    exercise = load_set("composition")
+    assert exercise.has_variants and exercise.secret is None
+    part = exercise.parts[0].id
+    wrong = {"parts": {part: {"points": 0, "max": 2, "mistake": "forbidden"}},
+             "emitted": {part: "[]"}}
+    assert copy_notes(exercise, {"ivan": wrong, "alice": wrong}) == {}

@@ -19,8 +19,8 @@ def _uses_params(plan):
 
 def copy_notes(exercise, results):
     """``{student: [note, ...]}`` for the answers that match another student's numbers."""
-    if not exercise.has_variants:
-        return {}
+    if not exercise.has_variants or exercise.secret is None:
+        return {}   # without a secret everyone has the public numbers: nothing to tell apart
     students = sorted(results)
     params = {s: exercise.params(results[s].get("numbers_of") or s) for s in students}
     params[GENERIC] = exercise.params(GENERIC) if exercise.secret is not None else None
@@ -33,7 +33,8 @@ def copy_notes(exercise, results):
             r = results[s]
             p = r["parts"].get(part.id, {})
             emitted = r.get("emitted", {}).get(part.id)
-            if not emitted or p.get("points", 0) >= p.get("max", 0):
+            if (not emitted or p.get("points", 0) >= p.get("max", 0)
+                    or p.get("mistake") == "forbidden"):   # right values, by a forbidden route
                 continue
             match = next((who for who, plan in plans.items() if who != s
                           and plan.judge(emitted, part.hidden).score >= 1.0), None)
