@@ -210,3 +210,13 @@ def test_grade_command_names_the_mistakes(tmp_path):
                 assert float(rows[f"mistakes{k}"][part_id]) < SET.part(part_id).points, part_id
                 assert result["result"]["parts"][part_id]["mistake"] == mistake, part_id
                 assert escape(MISTAKES[mistake][0].split("{")[0]) in feedback, mistake
+
+
+@pytest.mark.parametrize("decimals", [2, 3, 4])
+def test_a_rounded_point_is_named_with_its_decimals(decimals, capsys):
+    # a learner trial saw "to about  only" (no number) at 3-4 decimals and nothing at 2
+    R = rl.rotz(152, degrees=True) @ rl.rotx(51, degrees=True)
+    steps = [("z", 152, "current"), ("x", 51, "current")]
+    check_point(np.round(R @ [-3, 2, 5] + [1, -1, 3], decimals), steps=steps, d=[1, -1, 3],
+                p=[-3, 2, 5], degrees=True)
+    assert f"about {decimals} decimals only" in capsys.readouterr().out

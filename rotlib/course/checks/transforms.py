@@ -13,7 +13,8 @@ import numpy as np
 
 import rotlib as rl
 
-from ._core import MISTAKES, ROUNDED_TOL, as_array, close, correct, wrong
+from ._core import MISTAKES, as_array, close, correct, wrong
+from ._rounding import rounded
 from ._kinds import function_checker, value_checker
 from .matrices import FLIP, _compose
 
@@ -94,8 +95,9 @@ def _diagnose_transform(H, target, build, steps, degrees, inverse, frame_names=T
     the target with the other reading of the angles."""
     if close(H, target):
         return correct()
-    if close(H, target, ROUNDED_TOL):
-        return wrong("rounded")
+    looks_rounded = rounded(H, lambda tol: close(H, target, tol))
+    if looks_rounded:
+        return looks_rounded
     row = _bottom_row(H)
     if row:
         return wrong("bottom_row", row)
@@ -177,8 +179,9 @@ def diagnose_point(value, steps, d, p, inverse=False, vector=False, degrees=Fals
 
     if close(x, build(degrees)):
         return correct()
-    if close(x, build(degrees), ROUNDED_TOL):
-        return wrong("rounded")
+    looks_rounded = rounded(x, lambda tol: close(x, build(degrees), tol))
+    if looks_rounded:
+        return looks_rounded
     found = _point_mistake(x, _compose(steps, degrees), d, p, inverse, vector)
     if found:
         return wrong(*found)
