@@ -121,7 +121,9 @@ def run(args):
             print(f"grade: warning (--force): {line}", file=sys.stderr)
         outputs = OutputOptions.from_args(args, klass, args.name)
         outputs.sharded = bool(args.shard)
-        book = Gradebook(klass.gradebook) if klass else None
+        # a shard keeps its results in its own OUT/gradebook.sqlite, which merge reads; the
+        # class's gradebook gets them from merge (shards may run on other machines)
+        book = Gradebook(klass.gradebook) if klass and not args.shard else None
         settings = run_settings(exercise, options, outputs, args.source, secret_path)
         with submissions_folder(submissions) as (folder, extracted):
             found = _discover(folder, exercise, args, extracted, outputs.roster)
