@@ -1,25 +1,10 @@
 """rotlib: rotations in 3D after Spong, Hutchinson and Vidyasagar, *Robot Modeling and Control*, ch. 2.
 
-Conventions, written down once:
-
-- Active rotations, as in the text: ``rotz(t) @ v`` rotates the vector ``v`` by ``t`` about z.
-- Angles in radians unless ``degrees=True``; returned angles in [-π, π] unless stated.
-- Shapes broadcast: angles of shape S give matrices of shape S+(3, 3); matrices of shape
-  S+(3, 3) give angle triples of shape S+(3,). A scalar gives a single 3×3 float64 array.
-- The text's ``Atan2(x, y)`` (cosine-like argument first) is ``numpy.arctan2(y, x)``.
-- ZYZ: R = R_{z,φ} R_{y,θ} R_{z,ψ}. RPY (the text's naming): R = R_{z,φ} R_{y,θ} R_{x,ψ},
-  roll φ about z, pitch θ about y, yaw ψ about x.
-- Every function that takes a rotation matrix checks it and raises
-  :class:`NotARotationError` (a ``ValueError``) naming what is wrong and by how much.
-- flags: ``branch`` is the integer 1 or -1, ``degrees`` True or False, ``tol`` (the largest
-  accepted max |R^T R - I|) a finite positive real; anything else is refused.
-- dtypes: integers and floats of any width (and object arrays of real numbers) are computed
-  in float64 and come back float64. A float16/float32 rotation is rounded beyond the default
-  ``tol=1e-9``; the error says so and suggests a tol (``pass tol=1e-6`` for float32).
-- Refused with :class:`InputTypeError` (a ``TypeError`` and a ``ValueError``):
-  complex (even with zero imaginary part), bool, text, dates, ``None``, masked arrays.
-  Integers beyond float64 and non-finite values: ``ValueError``. :func:`is_rotation` never
-  raises: False for all of these (per sample with a masked entry for a masked array).
+Active rotations, radians unless ``degrees=True``, shapes that broadcast like numpy, the
+text's ``Atan2(x, y)`` as ``numpy.arctan2(y, x)``, ZYZ as R_{z,φ} R_{y,θ} R_{z,ψ} and the text's
+roll-pitch-yaw as R_{z,φ} R_{y,θ} R_{x,ψ}. The conventions, the input rules and the errors
+are written down once, in the repository's ``docs/rotlib.md``; each function's docstring gives
+its parameters and examples.
 
 The core imports only numpy; ``rotlib.symbolic`` (sympy) and ``rotlib.plot`` (matplotlib) are
 imported by their full names.

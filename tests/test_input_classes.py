@@ -1,6 +1,6 @@
 """Every class of unusual input gets a clear error or a correct, documented result.
 
-The rules (README's API section, rotlib/__init__.py): rotlib computes in float64 and returns
+The rules (docs/rotlib.md, "Numbers in"): rotlib computes in float64 and returns
 float64 whatever real dtype comes in; complex, boolean, text, date and masked inputs are
 refused with an ``InputTypeError`` (a TypeError and a ValueError) naming what they are, and
 ``is_rotation`` answers False for them instead of raising. Nothing answers for the real part
