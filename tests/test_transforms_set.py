@@ -62,7 +62,7 @@ CASES = [
     ("h_inv", PARTS + "H_inv = np.block([[R.T, (-R.T @ d)[:, None]], [np.ones((1, 4))]])",
      "bottom_row", ["not [0, 0, 0, 1]"]),
     ("h_inv", PARTS + "H_inv = np.eye(4)\nH_inv[:3, :3], H_inv[:3, 3] = R, -R.T @ d",
-     "transpose", ["R^T where R belongs"]),
+     "transpose", ["your inverse is R where R^T belongs"]),
     ("my_inverse", FUNCTION % ("R.T", "-d"), "minus_d", ["-R^T d", "failing: a general transform"]),
     ("my_inverse", "def my_inverse_homogeneous(H):\n    return H", "not_inverted",
      ["not its inverse"]),

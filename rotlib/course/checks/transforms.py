@@ -34,6 +34,8 @@ MISTAKES.update({
 
 HINT = "write H as the product of the basic transformations Rot and Trans, in the order the " \
        "rules give (fixed: pre-multiply, current: post-multiply)."
+INVERSE_HINT = ("build H first (its blocks R and d), then its inverse from p1 = R^T (p0 - d): "
+                "the rotation block and the translation both change.")
 
 
 def _transform(steps, degrees, frames=None):
@@ -107,8 +109,9 @@ def _diagnose_transform(H, target, build, steps, degrees, inverse, frame_names=T
             return wrong("not_inverted")
         if close(H, _minus_d(forward)):
             return wrong("minus_d")
-    if close(H[:3, :3], target[:3, :3].T):
-        return wrong("transpose", "the rotation part of your matrix is R^T where R belongs")
+    if close(H[:3, :3], target[:3, :3].T):   # of an inverse, the target's block is R^T
+        return wrong("transpose", "the rotation part of your inverse is R where R^T belongs"
+                     if inverse else "the rotation part of your matrix is R^T where R belongs")
     if close(H, build(not degrees)):
         return wrong("degrees_for_radians", "the rotation functions take radians unless "
                                             "given degrees=True") if degrees \
@@ -116,7 +119,7 @@ def _diagnose_transform(H, target, build, steps, degrees, inverse, frame_names=T
     sentence = _frame_mistake(H, steps, degrees, _invert if inverse else (lambda M: M))
     if sentence:
         return wrong("pre_post_swapped", sentence if frame_names else sentence.split(" (")[0])
-    return wrong("wrong", HINT)
+    return wrong("wrong", INVERSE_HINT if inverse else HINT)
 
 
 @value_checker
