@@ -235,8 +235,11 @@ def graded(tmp_path_factory):
 @pytest.fixture(scope="module")
 def graded_in_container(tmp_path_factory):
     subs = {k: v for k, v in class_submissions().items()
-            if k in ("victim_a", "scratch_traps", "error_link", "forged_probe", "persist",
+            if k in ("victim_a", "scratch_traps", "error_link", "forged_probe",
                      "soft_limits", "fresh_kernel")}
+    # not "persist": container mode trusts the container as the boundary, and this test runs
+    # on the host, where that kernel (as root when its uid cannot start Python) set every
+    # process's open-file limit to 0: the suite, the shell and other graders died with EMFILE
     subs["writes_grader"] = insert(solved(), 2, WRITE_GRADER)
     return grade_class(tmp_path_factory.mktemp("container"), subs, flags=["--sandbox",
                                                                           "container"])
