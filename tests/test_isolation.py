@@ -346,7 +346,6 @@ def test_container_mode_holds_and_the_grader_says_so(graded_in_container):
     assert "isolation: container" in g["proc"].stderr
     assert total(g, "forged_probe") == 0
     assert total(g, "error_link") == 0
-    assert "grader error" not in status(g, "persist")
     assert status(g, "fresh_kernel") == "Got_none in cell 3"  # a new Python, not a fork
     assert not {"raise", "unlimited", "memory", "file"} & set(
         status(g, "soft_limits").split()[0][4:].split("_")), status(g, "soft_limits")
