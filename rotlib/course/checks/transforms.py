@@ -44,6 +44,14 @@ def _transform(steps, degrees, frames=None):
                                    for k, a, v, f in steps], degrees=degrees)
 
 
+def _as_4x4(value):
+    """``(matrix, None)``, or ``(_, verdict)`` for an answer that is no finite 4x4 matrix."""
+    M, bad = as_array(value, (4, 4), "a 4x4 matrix")
+    if not bad and not np.all(np.isfinite(M)):
+        bad = wrong("not_finite")
+    return M, bad
+
+
 def _invert(H):
     return rl.inverse_homogeneous(H)
 
@@ -127,11 +135,9 @@ def diagnose_transform(value, steps, inverse=False, degrees=False):
     """A 4x4 homogeneous transformation given by ``steps`` of basic transformations
     (``(kind, axis, value, frame)`` as ``rl.compose_homogeneous``); ``inverse=True`` asks
     for its inverse."""
-    H, bad = as_array(value, (4, 4), "a 4x4 matrix")
+    H, bad = _as_4x4(value)
     if bad:
         return bad
-    if not np.all(np.isfinite(H)):
-        return wrong("not_finite")
 
     def build(deg):
         M = _transform(steps, deg)
@@ -222,11 +228,9 @@ def describe_transform(H):
 def diagnose_inverse_homogeneous_function(output, H, kw):
     """A function ``f(H)`` returning the inverse [[R^T, -R^T d], [0, 1]] of the 4x4
     homogeneous transformation H."""
-    M, bad = as_array(output, (4, 4), "a 4x4 matrix")
+    M, bad = _as_4x4(output)
     if bad:
         return bad
-    if not np.all(np.isfinite(M)):
-        return wrong("not_finite")
     H = np.asarray(H, dtype=float)
     target = _invert(H)
     if close(M, target):
