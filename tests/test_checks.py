@@ -482,11 +482,12 @@ LESSONS = sorted((EXERCISES.parent / "notebooks").glob("*.ipynb"))
 def test_a_lesson_hides_nothing_from_a_forbid_check(path):
     # forbid= in a lesson's check scans the lesson's own cells (as IPython's history holds
     # them, magics translated): nothing there may make every check unverifiable
-    from rotlib.course.checks.forbid import tampering
+    from rotlib.course.checks.forbid import scan
     from rotlib.course.checks.scope import statements
     cells = [TransformerManager().transform_cell(c.source)
              for c in nbformat.read(path, 4).cells if c.cell_type == "code"]
-    assert tampering(statements(list(enumerate(cells, start=1)))) == []
+    forbidden, hidden = scan(statements(list(enumerate(cells, start=1))), ["rotlib.compose"])
+    assert hidden == []
 
 
 def test_the_hint_ladder_climbs_to_the_method_and_the_grader_gets_the_first_rung():

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from rotlib.course import __main__ as course_cli
+from rotlib.course.grade.exercise import load_set
 from rotlib.course.release.write import ROOT
 
 SETS = sorted(p.stem for p in (ROOT / "source").glob("*.ipynb"))
@@ -27,7 +28,9 @@ def test_source_full_marks_release_zero(name, tmp_path):
     with open(out / "grades.csv", newline="") as f:
         rows = {r["student"]: r for r in csv.DictReader(f)}
     solutions, handed_out = rows["solutions"], rows["handed_out"]
-    assert solutions["status"] == "ok" and solutions["total"] == solutions["max"]
+    written = sum(w.points for w in load_set(name).written)
+    assert solutions["status"] == "ok"   # full marks but for the written parts (by hand)
+    assert float(solutions["total"]) == float(solutions["max"]) - written
     assert handed_out["status"] == "ok" and float(handed_out["total"]) == 0
     text = Path(out / "feedback" / "handed_out.md").read_text()
     assert "Not answered" in text and "Traceback" not in text

@@ -62,11 +62,11 @@ def failing_kernels(monkeypatch, failures):
         current.student = student
         return real_grade_file(exercise, student, path, options, worker)
 
-    def execute(graded, root, options, worker):
+    def execute(graded, root, options, worker, overlays=()):
         if failures.get(current.student, 0) > 0:
             failures[current.student] -= 1
             return [], {"returncode": 1, "kernel_error": "simulated: no kernel"}
-        return real_execute(graded, root, options, worker)
+        return real_execute(graded, root, options, worker, overlays)
 
     monkeypatch.setattr(verdict, "execute", execute)
     monkeypatch.setattr("rotlib.course.grade.classroom.grade_file", grade_file)

@@ -200,8 +200,8 @@ def test_grade_command_names_the_mistakes(tmp_path):
     assert rows["solution"]["status"] == "ok"
     assert float(rows["solution"]["total"]) == float(rows["solution"]["max"]) - 2   # WRITTEN: 0 until graded
     results = Gradebook(tmp_path / "out" / "gradebook.sqlite").results("transforms")
-    assert results["inverted"]["parts"]["my_inverse"]["score"] == 0   # numpy's inv is absent
-    assert results["inverted"]["parts"]["h_inv"]["score"] == 0
+    assert results["inverted"]["parts"]["my_inverse"]["points"] == 0   # numpy's inv is absent
+    assert results["inverted"]["parts"]["h_inv"]["points"] == 0
     for k in range(4):
         result = {"result": results[f"mistakes{k}"]}
         feedback = next((tmp_path / "out").rglob(f"*mistakes{k}*.md")).read_text()
