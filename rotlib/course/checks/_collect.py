@@ -12,9 +12,11 @@ Time: each call of a function part gets ``CALL_BUDGET`` seconds of CPU time, all
 together ``PART_BUDGET`` (``time.process_time()`` of the kernel: a busy machine does not
 change it); the calls left when the part's CPU time is out are reported as ``OUT_OF_TIME``
 errors (the judge says "too slow", not a wrong answer). Against code that sleeps or blocks,
-which uses no CPU, a call also ends after ``WALL_FACTOR`` times its budget in wall-clock time,
-and the part's calls after ``WALL_FACTOR`` times the part's: a "took too long" error, never
-"too slow".
+which uses no CPU, a call also ends once it has waited ``IDLE_FACTOR`` times its budget in
+wall-clock time while using under ``IDLE_SHARE`` of a core, and in any case after
+``WALL_FACTOR`` times its budget; the part's calls likewise: a "took too long" error, never
+"too slow". A working function on a busy machine gets far more than ``IDLE_SHARE`` of a core,
+so load slows it without ending it.
 
 Forbidden functions are not this module's business: a part with ``forbid=`` is probed again
 in a kernel where they do not exist (``rotlib.course.execute.strip``).
@@ -23,7 +25,10 @@ in a kernel where they do not exist (``rotlib.course.execute.strip``).
 _LIMIT = 2000   # at most this many numbers per value: an answer is a few matrices at most
 CALL_BUDGET = 0.5   # CPU seconds per call of a function part
 PART_BUDGET = 3.0   # CPU seconds for all the calls of a function part
-WALL_FACTOR = 10    # wall-clock bound = this times the CPU budget (sleeping, blocked code)
+WALL_FACTOR = 30    # wall-clock bound = this times the CPU budget, whatever the CPU use
+IDLE_FACTOR = 3     # and this times it for code that is idle: under IDLE_SHARE of a core
+IDLE_SHARE = 0.02   # a share of a core that a working process gets even on a busy machine
+WATCH_INTERVAL = 0.02   # seconds between two looks at a running call
 OUT_OF_TIME = "TimeoutError: out of time for this part"
 OUT_OF_WAITING = "TimeoutError: no answer in the part's waiting time"
 
@@ -66,38 +71,82 @@ def _rotlib_error(exc):
     return {"error": f"{type(exc).__name__}: {str(exc)[:160]}"}
 
 
-def _rotlib_call(fn, args, kwargs, budget):
-    """Call ``fn(*args, **kwargs)`` with a CPU-time alarm after ``budget`` seconds and a
-    wall-clock one after ``WALL_FACTOR`` times that (main thread only); what it prints is
-    dropped (dozens of test calls would bury the check's one line)."""
+def _rotlib_idle(used, waited, budget):
+    """True when code that has used ``used`` CPU seconds in ``waited`` seconds of wall-clock
+    time should stop for waiting: ``IDLE_FACTOR`` times its budget while idle, or
+    ``WALL_FACTOR`` times it in any case."""
+    return waited > budget * WALL_FACTOR or (waited > budget * IDLE_FACTOR
+                                             and used < IDLE_SHARE * waited)
+
+
+def _rotlib_call(fn, args, kwargs, budget, watch=None):
+    """Call ``fn(*args, **kwargs)``, limited by ``watch`` (a :class:`_RotlibWatchdog`, if
+    one could start) to ``budget``; what it prints is dropped (dozens of test calls would
+    bury the check's one line)."""
     import contextlib
     import io
     with contextlib.redirect_stdout(io.StringIO()):
-        return _rotlib_call_quietly(fn, args, kwargs, budget)
+        return fn(*args, **kwargs) if watch is None else watch.run(fn, args, kwargs, budget)
 
 
-def _rotlib_call_quietly(fn, args, kwargs, budget):
-    import signal
+class _RotlibWatchdog:
+    """Ends a call once it has used its CPU budget or waited too long (:func:`_rotlib_idle`).
 
-    def _cpu(signum, frame):
-        raise TimeoutError(f"no answer after {budget:g} s of CPU time")
+    A thread of its own looks every ``WATCH_INTERVAL`` seconds and sends SIGALRM to the main
+    thread alone (``pthread_kill``), whose handler raises ``TimeoutError`` in the call: no
+    interval timer, whose signals could land in any thread (the kernel's ZMQ threads abort
+    when a signal interrupts them). Made on the main thread only (``signal.signal``)."""
 
-    def _wall(signum, frame):
-        raise TimeoutError(f"no answer after {budget * WALL_FACTOR:g} s of waiting")
+    def __init__(self):
+        import signal
+        import threading
+        self.call, self.number, self.verdict = None, 0, None
+        self.done = threading.Event()
+        self.main = threading.get_ident()
+        self.old = signal.signal(signal.SIGALRM, self._alarm)
+        try:
+            self.thread = threading.Thread(target=self._watch, daemon=True, name="rotlib-watch")
+            self.thread.start()
+        except BaseException:
+            signal.signal(signal.SIGALRM, self.old)
+            raise
 
-    try:
-        old = (signal.signal(signal.SIGPROF, _cpu), signal.signal(signal.SIGALRM, _wall))
-    except (ValueError, AttributeError):  # not the main thread, or no such signal: no budget
-        return fn(*args, **kwargs)
-    signal.setitimer(signal.ITIMER_PROF, budget)
-    signal.setitimer(signal.ITIMER_REAL, budget * WALL_FACTOR)
-    try:
-        return fn(*args, **kwargs)
-    finally:
-        signal.setitimer(signal.ITIMER_PROF, 0)
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGPROF, old[0])
-        signal.signal(signal.SIGALRM, old[1])
+    def _alarm(self, signum, frame):
+        verdict, self.verdict = self.verdict, None
+        if verdict is not None and self.call is not None and verdict[0] == self.call[0]:
+            raise TimeoutError(verdict[1])   # in this call, not in one that ended since
+
+    def _watch(self):
+        import signal
+        import time
+        while not self.done.wait(WATCH_INTERVAL):
+            call = self.call
+            if call is None or self.verdict is not None:
+                continue
+            number, cpu, wall, budget = call
+            used, waited = time.process_time() - cpu, time.monotonic() - wall
+            if used > budget:
+                self.verdict = (number, f"no answer after {budget:g} s of CPU time")
+            elif _rotlib_idle(used, waited, budget):
+                self.verdict = (number, "no answer: waiting, not computing")
+            else:
+                continue
+            signal.pthread_kill(self.main, signal.SIGALRM)
+
+    def run(self, fn, args, kwargs, budget):
+        import time
+        self.number += 1
+        self.call = (self.number, time.process_time(), time.monotonic(), budget)
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            self.call = None
+
+    def close(self):
+        import signal
+        self.done.set()
+        self.thread.join()
+        signal.signal(signal.SIGALRM, self.old)
 
 
 def _rotlib_collect(thunk, part, inputs=None, call_kwargs=({},), unpack=False,
@@ -125,20 +174,29 @@ def _rotlib_collect_quietly(thunk, part, inputs, call_kwargs, unpack, budget, to
     if inputs is None or not callable(answer):
         return {"part": part, "value": _rotlib_encode(answer)}
     outputs = []
+    try:
+        watch = _RotlibWatchdog()
+    except (ValueError, RuntimeError, AttributeError):  # off the main thread, no threads left
+        watch = None                                     # (the grader's cell budget remains)
     cpu, wall = time.process_time(), time.monotonic()
-    for x in inputs:
-        for kw in call_kwargs:
-            if time.process_time() - cpu > total:
-                outputs.append({"error": OUT_OF_TIME})
-                continue
-            if time.monotonic() - wall > total * WALL_FACTOR:
-                outputs.append({"error": OUT_OF_WAITING})
-                continue
-            try:
-                args = tuple(x) if unpack else (x,)
-                outputs.append(_rotlib_encode(_rotlib_call(answer, args, dict(kw), budget)))
-            except Exception as exc:
-                outputs.append(_rotlib_error(exc))
+    try:
+        for x in inputs:
+            for kw in call_kwargs:
+                if time.process_time() - cpu > total:
+                    outputs.append({"error": OUT_OF_TIME})
+                    continue
+                if _rotlib_idle(time.process_time() - cpu, time.monotonic() - wall, total):
+                    outputs.append({"error": OUT_OF_WAITING})
+                    continue
+                try:
+                    args = tuple(x) if unpack else (x,)
+                    outputs.append(_rotlib_encode(_rotlib_call(answer, args, dict(kw), budget,
+                                                               watch)))
+                except Exception as exc:
+                    outputs.append(_rotlib_error(exc))
+    finally:
+        if watch is not None:
+            watch.close()
     return {"part": part, "outputs": outputs}
 
 

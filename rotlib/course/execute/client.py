@@ -24,7 +24,7 @@ from jupyter_client.manager import AsyncKernelManager
 from nbclient import NotebookClient
 from nbclient.exceptions import DeadKernelError
 
-from ..checks._collect import PART_BUDGET, WALL_FACTOR
+from ..checks._collect import PART_BUDGET, WALL_FACTOR, _rotlib_idle
 from . import isolation, sandbox
 
 MAX_PROBE_OUTPUT = 1 << 20
@@ -33,8 +33,9 @@ UNSTOPPABLE_GRACE = 3.0
 """Seconds a timed-out cell has, after the interrupt, to stop before the kernel counts as
 unstoppable and the run ends."""
 PROBE_SLACK = 2.0
-"""Seconds a probe cell has beyond its part's wall-clock bound (the CPU budget is the rule:
-a probe's cell timeout must not end a part on a busy machine first)."""
+"""CPU seconds a probe cell has beyond its part's budget (the harness, the answer's thunk)."""
+WATCH_INTERVAL = 0.25
+"""Seconds between two looks at a running cell's CPU time."""
 MAX_KERNEL_ERROR = 4096
 """Bytes of the kernel's stderr kept, to say why a kernel did not start."""
 
@@ -115,15 +116,26 @@ class GradingClient(NotebookClient):
                          timeout_func=self.timeout_of, on_cell_execute=self._cell_starts,
                          on_cell_executed=self._cell_executed)
 
-    def timeout_of(self, cell):
-        """Wall-clock seconds a cell may run: the cell timeout, and for a probe at least its
-        part's wall-clock bound (:mod:`..checks._collect`)."""
+    def budget_of(self, cell):
+        """CPU seconds of the kernel a cell may use: the cell timeout, and for a probe at least
+        its part's budget (:mod:`..checks._collect`) and some slack."""
         probe = any(c is cell for i, c in enumerate(self.nb.cells) if i in self.probes)
-        return max(self.timeout, PART_BUDGET * WALL_FACTOR + PROBE_SLACK) if probe \
-            else self.timeout
+        return max(self.timeout, PART_BUDGET + PROBE_SLACK) if probe else self.timeout
+
+    def timeout_of(self, cell):
+        """nbclient's wall-clock bound on a cell, only a backstop: :meth:`_over` decides."""
+        return self.budget_of(cell) * WALL_FACTOR
+
+    def _over(self, cell):
+        """True once the running cell has used its CPU budget, or has waited it out while the
+        kernel was idle (sleeping, blocked): a busy machine slows a cell, it does not end it."""
+        used = sandbox.tree_cpu_seconds(self.km.provisioner.pid) - self.cpu_at_start
+        budget = self.budget_of(cell)
+        return used > budget or _rotlib_idle(used, time.monotonic() - self.started, budget)
 
     def _cell_starts(self, cell, cell_index):
-        self.started = time.monotonic()
+        self.started, self.late = time.monotonic(), False
+        self.cpu_at_start = sandbox.tree_cpu_seconds(self.km.provisioner.pid)
         if cell_index not in self.guards:
             self.record(begin=cell_index)
 
@@ -131,7 +143,7 @@ class GradingClient(NotebookClient):
         content = (execute_reply or {}).get("content", {})
         seconds = time.monotonic() - self.started
         ename = plain(content.get("ename", "")) if content.get("status") == "error" else None
-        late = seconds >= self.timeout_of(cell) and ename == "KeyboardInterrupt"
+        late = ename == "KeyboardInterrupt" and (self.late or seconds >= self.timeout_of(cell))
         outcome = "timeout" if late else "error" if content.get("status") == "error" \
             else "passed"
         probe = self.guards.get(cell_index)
@@ -158,11 +170,11 @@ class GradingClient(NotebookClient):
         """nbclient's, bounded by the cell timeout plus a grace: a kernel that neither
         answers nor dies (it ignores the interrupt) ends the run; so does a dead kernel."""
         n = self.guards.get(cell_index, cell_index)
+        run = asyncio.ensure_future(
+            super().async_execute_cell(cell, cell_index, execution_count, store_history))
         try:
-            return await asyncio.wait_for(
-                super().async_execute_cell(cell, cell_index, execution_count, store_history),
-                self.timeout_of(cell) + UNSTOPPABLE_GRACE)
-        except asyncio.TimeoutError:
+            if await self._watch(run, cell):
+                return run.result()
             self.record(cell=n, outcome="timeout", ename=None, seconds=None, stdout=None,
                         final=True)
         except DeadKernelError:
@@ -171,6 +183,21 @@ class GradingClient(NotebookClient):
             self.record(cell=n, outcome="timeout" if late else "kernel died", ename=None,
                         seconds=None, stdout=None, final=True)
         raise _Stop
+
+
+    async def _watch(self, run, cell):
+        """Wait for the cell's task ``run``; interrupt the kernel once the cell is over its
+        budget (:meth:`_over`). False if the cell then does not stop within the grace."""
+        deadline = time.monotonic() + self.timeout_of(cell) + UNSTOPPABLE_GRACE
+        while not (await asyncio.wait({run}, timeout=WATCH_INTERVAL))[0]:
+            if not self.late and self.started is not None and self._over(cell):
+                self.late = True
+                deadline = min(deadline, time.monotonic() + UNSTOPPABLE_GRACE)
+                await self.km.interrupt_kernel()
+            if time.monotonic() > deadline:
+                run.cancel()
+                return False
+        return True
 
 
 def plain(name):
@@ -206,8 +233,8 @@ def run_plan(plan):
         record(event="finished")
     except _Stop:
         pass
-    except Exception:  # noqa: BLE001 -- the kernel did not start: not the student's grade
-        pass
+    except Exception as exc:  # noqa: BLE001 -- the kernel did not start: not the student's grade
+        record(event="client error", error=plain(type(exc).__name__))
     pid = km.provisioner.pid if km.provisioner is not None else None
     cpu = sum(sandbox.cpu_seconds(p) for p in sandbox.descendants(pid) + [pid]) if pid else 0
     record(event="kernel cpu", cpu=round(cpu, 3),
@@ -216,10 +243,17 @@ def run_plan(plan):
 
 def _execute(client, record):
     """nbclient's notebook run, with a record once the kernel answers."""
+    start = time.monotonic()
+
     async def run():
         async with client.async_setup_kernel():
-            record(event="kernel started", pid=client.km.provisioner.pid)
+            pid = client.km.provisioner.pid
+            record(event="kernel started", pid=pid)
             for index, cell in enumerate(client.nb.cells):
+                used, budget = sandbox.tree_cpu_seconds(pid), client.plan["timeout"]
+                if used > budget or _rotlib_idle(used, time.monotonic() - start, budget):
+                    record(event="out of time")   # the notebook's CPU budget, or idle past it
+                    raise _Stop
                 await client.async_execute_cell(cell, index)
     from jupyter_core.utils import run_sync
     run_sync(run)()

@@ -9,6 +9,7 @@ import json
 import os
 import sys
 
+from ..checks._collect import WALL_FACTOR
 from . import isolation
 
 KERNEL_CPU_SLACK = 5
@@ -39,11 +40,14 @@ def execute(graded, root, options, worker, overlays=()):
             "isolation": how, "uid": uid, "kernel_dir": str(kernel_dir),
             "connection_file": str(connection), "results": str(results),
             "kernel_env": env, "python": sys.executable,
-            "cpu": options.timeout + KERNEL_CPU_SLACK,
+            "cpu": options.timeout + KERNEL_CPU_SLACK, "timeout": options.timeout,
             "overlays": list(overlays) if how == "bwrap" else []}
-    reply = worker.run({"cwd": str(root), "plan": plan, "timeout": options.timeout})
+    # the notebook's budget is CPU time (the client's rule); the worker's wait only a backstop
+    reply = worker.run({"cwd": str(root), "plan": plan, "timeout": options.timeout * WALL_FACTOR})
     graded.translate(worker)  # student data, handled in a limited child of the worker
     records = _read_records(results)
+    if any(r.get("event") == "out of time" for r in records):
+        reply["timed_out"] = True
     done = next((r for r in records if r.get("event") == "kernel cpu"), {})
     if done.get("stderr"):
         reply["kernel_error"] = done["stderr"].strip()[-300:]

@@ -53,9 +53,9 @@ def add_arguments(parser):
     parser.add_argument("--unsafe", action="store_true",
                         help="run the kernels without a sandbox (notebooks you trust only)")
     parser.add_argument("--cell-timeout", type=float, default=CELL_TIMEOUT,
-                        help=f"seconds a cell may run (default {CELL_TIMEOUT:g})")
+                        help=f"CPU seconds a cell may use (default {CELL_TIMEOUT:g})")
     parser.add_argument("--timeout", type=float, default=NOTEBOOK_TIMEOUT,
-                        help=f"seconds a whole notebook may run (default {NOTEBOOK_TIMEOUT:g})")
+                        help=f"CPU seconds a whole notebook may use (default {NOTEBOOK_TIMEOUT:g})")
     parser.add_argument("--source", help="instructor notebook to use instead of the set's")
     parser.add_argument("--roster", metavar="FILE",
                         help="CSV with a 'student' column: a row 'no submission' for each "
