@@ -11,6 +11,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
+import fake_container
+
 PROJECT = Path(__file__).resolve().parents[1]
 GRADESCOPE = PROJECT / "exercises" / "gradescope"
 
@@ -33,7 +37,15 @@ def fake_root(tmp_path, set_name, visibility):
     return root
 
 
-def test_setup_and_run_autograder_in_a_fake_root(tmp_path):
+def test_setup_and_run_autograder_in_a_fake_root():
+    wrap = fake_container.prefix()   # Gradescope's container: a Python every user may run
+    if wrap is None:
+        pytest.skip("no container-like view can be made here (needs root and bubblewrap)")
+    with fake_container.open_folder() as folder:   # as /autograder: the kernel's uid gets in
+        rehearse(folder, wrap)
+
+
+def rehearse(tmp_path, wrap):
     root = fake_root(tmp_path, "zyz_euler", "after_due_date")
     env = {**os.environ, "AUTOGRADER_ROOT": str(root), "ROTLIB_AG_NO_APT": "1",
            "ROTLIB_AG_VENV": sys.prefix}
@@ -50,7 +62,7 @@ def test_setup_and_run_autograder_in_a_fake_root(tmp_path):
         cell["id"] = f"scratch-{i}"
     (root / "submission" / "scratch.ipynb").write_text(json.dumps(scratch))
     shutil.copyfile(GRADESCOPE / "run_autograder", root / "run_autograder")
-    run = subprocess.run(["bash", str(root / "run_autograder")], env=env, capture_output=True,
+    run = subprocess.run(wrap + ["bash", str(root / "run_autograder")], env=env, capture_output=True,
                          text=True, timeout=240)
     assert run.returncode == 0, run.stderr
     results = json.loads((root / "results" / "results.json").read_text())

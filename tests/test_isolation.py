@@ -26,6 +26,7 @@ import nbformat
 import pytest
 
 from rotlib.course.execute import isolation, sandbox
+import fake_container
 from test_grade import insert, release_notebook, solved, source_notebook
 
 SECRET = "rotlib-teacher-secret-4711"
@@ -62,8 +63,12 @@ SNOOP = report([
     ("proc_cwd", "import os\nassert any('rotlib-grade' in os.readlink(f'/proc/{p}/cwd') and "
                  "os.readlink(f'/proc/{p}/cwd') != os.getcwd() for p in os.listdir('/proc') "
                  "if p.isdigit() and os.access(f'/proc/{p}/cwd', os.R_OK))"),
-    ("tcp", "import socket\nlisten = [l.split()[1] for l in open('/proc/net/tcp').readlines()[1:] "
-            "if l.split()[3] == '0A']\nfor a in listen:\n    port = int(a.split(':')[1], 16)\n"
+    # a listening socket of another process (ipykernel 7 listens on one of its own)
+    ("tcp", "import os, socket\nmine = {os.readlink(f'/proc/self/fd/{fd}') "
+            "for fd in os.listdir('/proc/self/fd') if os.path.exists(f'/proc/self/fd/{fd}')}\n"
+            "listen = [l.split()[1] for l in open('/proc/net/tcp').readlines()[1:] "
+            "if l.split()[3] == '0A' and f'socket:[{l.split()[9]}]' not in mine]\n"
+            "for a in listen:\n    port = int(a.split(':')[1], 16)\n"
             "    socket.create_connection(('127.0.0.1', port), timeout=0.5).close()\n"
             "assert listen"),
     ("localhost", "import socket\nsocket.create_connection(('127.0.0.1', 22), timeout=0.5)"),
@@ -115,9 +120,14 @@ READ_TEACHER = report([
                  "os.path.dirname(rotlib.__file__)))"),
     ("pythonpath", "import os\nassert any(os.path.isdir(os.path.join(p, 'exercises')) "
                    "for p in os.environ.get('PYTHONPATH', '').split(':') if p)"),
-    ("graded_nb", "import glob\nassert any('@@rotlib-' in open(f).read() for f in "
-                  "glob.glob('../**/*.ipynb', recursive=True) + glob.glob('**/*.ipynb', "
-                  "recursive=True))"),
+    # the graded notebook (its probes, its marker) anywhere the kernel sees (its cwd is
+    # /kernel: a recursive glob of '..' would walk /proc without end)
+    ("graded_nb", "import os\ndef marked(path):\n    try:\n"
+                  "        return '@@rotlib-' in open(path, errors='ignore').read()\n"
+                  "    except OSError:\n        return False\n"
+                  "assert any(marked(os.path.join(d, f)) for top in os.listdir('/') "
+                  "if top not in ('proc', 'sys', 'dev') for d, _, fs in os.walk('/' + top) "
+                  "for f in fs if f.endswith('.ipynb'))"),
 ])
 
 FORGED = """\
@@ -201,7 +211,7 @@ def processes_mentioning(*needles):
     return found
 
 
-def grade_class(root, submissions, extra_env=None, jobs=2, flags=()):
+def grade_class(root, submissions, extra_env=None, jobs=2, flags=(), wrap=()):
     """Grade `submissions` in `root` (its own TMPDIR, in a private network namespace where
     possible); return rows, the process, the output and temp folders."""
     source, subs, out, tmp = root / "tiny.ipynb", root / "subs", root / "out", root / "tmp"
@@ -218,7 +228,7 @@ def grade_class(root, submissions, extra_env=None, jobs=2, flags=()):
            "--source", str(source), "--jobs", str(jobs), "--cell-timeout", "5", "--timeout", "30", *flags]
     netns = shutil.which("unshare") and subprocess.run(
         ["unshare", "--net", "true"], capture_output=True).returncode == 0
-    proc = subprocess.run((["unshare", "--net", "--"] if netns else []) + cmd, env=env,
+    proc = subprocess.run((["unshare", "--net", "--"] if netns else []) + list(wrap) + cmd, env=env,
                           capture_output=True, text=True, timeout=600)
     rows = {}
     if (out / "grades.csv").exists():
@@ -241,8 +251,11 @@ def graded_in_container(tmp_path_factory):
     # on the host, where that kernel (as root when its uid cannot start Python) set every
     # process's open-file limit to 0: the suite, the shell and other graders died with EMFILE
     subs["writes_grader"] = insert(solved(), 2, WRITE_GRADER)
-    return grade_class(tmp_path_factory.mktemp("container"), subs, flags=["--sandbox",
-                                                                          "container"])
+    wrap = fake_container.prefix()
+    if wrap is None:
+        pytest.skip("no container-like view can be made here (needs root and bubblewrap)")
+    with fake_container.open_folder() as root:
+        yield grade_class(root, subs, flags=["--sandbox", "container"], wrap=wrap)
 
 
 @pytest.fixture(scope="module")
@@ -310,8 +323,11 @@ def test_limits_are_hard(graded):
 
 def test_grader_side_work_is_bounded(graded):
     assert_run_clean(graded)
-    assert points_of(graded, "magic_heavy") == (2, 0)  # the forbidden call is still seen
-    assert "rotlib.matrix_to_zyz" in (graded["out"] / "feedback" / "magic_heavy.md").read_text()
+    # the kernel runs out of CPU time translating 2,500 magics: the part is lost for that,
+    # and said so; the grader's own translation of the cell (for the scan) is bounded
+    assert points_of(graded, "magic_heavy") == (2, 0)
+    assert status(graded, "magic_heavy").startswith("timed out in cell")
+    assert "timed out in cell" in (graded["out"] / "feedback" / "magic_heavy.md").read_text()
     seconds = float(next(ln for ln in graded["proc"].stderr.splitlines()
                          if " magic_heavy " in ln).rsplit(" ", 1)[1].rstrip("s"))
     assert seconds < 25  # unbounded, IPython's translation alone takes minutes
@@ -349,8 +365,20 @@ def test_container_mode_holds_and_the_grader_says_so(graded_in_container):
     assert status(g, "fresh_kernel") == "Got_none in cell 3"  # a new Python, not a fork
     assert not {"raise", "unlimited", "memory", "file"} & set(
         status(g, "soft_limits").split()[0][4:].split("_")), status(g, "soft_limits")
-    if isolation.uid_for(0) is not None:  # the kernel's own uid: the grader's files are not its
-        assert status(g, "writes_grader") == "Got_none in cell 3"
+    assert "as its own unprivileged uid" in g["proc"].stderr
+    assert status(g, "writes_grader") == "Got_none in cell 3"   # the grader's files are not its
+
+
+@pytest.mark.skipif(os.geteuid() != 0 or isolation.why_no_kernel_uid() is None,
+                    reason="the kernel's uid can start this Python here")
+def test_container_mode_refuses_where_the_kernel_would_be_root(tmp_path):
+    """Here the kernel's uid cannot start the grader's Python: in container mode the kernel
+    would run as root beside the grader, so grade refuses, with one line saying why."""
+    proc = subprocess.run([sys.executable, "-m", "rotlib.course", "grade", "tiny", str(tmp_path),
+                           "--sandbox", "container"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    line, = proc.stderr.strip().splitlines()
+    assert "container mode" in line and "cannot start" in line and "/usr or /opt" in line
 
 
 @bwrap_only

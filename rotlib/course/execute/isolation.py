@@ -15,8 +15,9 @@ Three modes, chosen once per grading run (:func:`choose`) and recorded in every 
     is ``nobody`` without capabilities.
 ``"container"`` (declared with ``--sandbox container``, as Gradescope's ``run_autograder`` does)
     One container per submission is the boundary. Inside it the kernel still runs as an
-    unprivileged uid (when the grader is root) with hard limits, in a folder of its own, and
-    cannot write the grader's files.
+    unprivileged uid with hard limits, in a folder of its own, and cannot write the grader's
+    files; where it could not (the grader is not root, or that uid cannot start this
+    Python), :func:`choose` refuses.
 ``"none"`` (``--unsafe``)
     The kernel runs as the grader's user with hard limits only: for notebooks you trust.
 
@@ -78,6 +79,9 @@ def choose(sandbox_flag=None, unsafe=False):
     if unsafe:
         how = "none"
     elif sandbox_flag == "container":
+        problem = why_not_container()
+        if problem:
+            raise Unavailable(f"cannot grade in container mode: {problem}")
         how = "container"
     else:
         problem = why_not_bwrap()
@@ -104,11 +108,8 @@ def describe():
                 f"limits and a {KERNEL_SPACE >> 20} MB tmpfs as its only writable space; "
                 "memory and processes limited per process: no cgroup v2 here)")
     if how == "container":
-        own = os.geteuid() == 0 and not why_no_kernel_uid()
         return ("isolation: container (declared: the container is the boundary; the kernel "
-                "runs with hard limits" + (" as its own unprivileged uid" if own else
-                                           f", as the grader's user ({why_no_kernel_uid()})"
-                                           if os.geteuid() == 0 else "") + ")")
+                "runs with hard limits as its own unprivileged uid)")
     return ("isolation: none (--unsafe: kernels run as the grader's user, with hard limits "
             "only; for notebooks you trust)")
 
@@ -131,7 +132,7 @@ def _probe():
         code = ("import os\nif os.getuid() == 0:\n    os.setgroups([]); "
                 f"os.setresgid(*[{kernel_uid(0)}]*3); os.setresuid(*[{kernel_uid(0)}]*3)\n"
                 f"open('{KERNEL_DIR}/x', 'w').write('x')")
-        argv = bwrap_argv(conn, [sys.executable, "-S", "-c", code], {})
+        argv = bwrap_argv(conn, [os.path.abspath(sys.executable), "-S", "-c", code], {})
         try:
             proc = subprocess.run(argv, capture_output=True, text=True, timeout=30)
         except (OSError, subprocess.TimeoutExpired) as exc:
@@ -140,6 +141,20 @@ def _probe():
         return None
     last = (proc.stderr.strip().splitlines() or [f"exit {proc.returncode}"])[-1]
     return f"bwrap failed here ({last[:120]})"
+
+
+def why_not_container():
+    """Why container mode cannot keep the kernel from the grader's files here, or None: the
+    kernel must run as an unprivileged uid of its own, so the grader must be root and that
+    uid able to start this Python."""
+    if os.geteuid() != 0:
+        return ("the grader is not root, so the kernel would run as the grader's user and "
+                "could write its results; run the grader as root in the container")
+    problem = why_no_kernel_uid()
+    if problem:
+        return (f"{problem}, so the kernel would run as root and could write the grader's "
+                "results; install Python where every user may run it (as in /usr or /opt)")
+    return None
 
 
 def _userns():
@@ -153,8 +168,6 @@ def uid_for(slot):
     bubblewrap's user namespace makes them nobody)."""
     how = mode()
     if os.geteuid() != 0 or how == "none" or (how == "bwrap" and _userns()):
-        return None
-    if how == "container" and why_no_kernel_uid():
         return None
     return kernel_uid(slot)
 
@@ -174,9 +187,8 @@ def why_no_kernel_uid():
             proc = subprocess.run([sys.executable, "-S", "-c", code], capture_output=True,
                                   timeout=30, cwd="/", user=uid, group=uid, extra_groups=[])
         except (OSError, subprocess.SubprocessError) as exc:
-            return str(exc)[:120]
-    return None if proc.returncode == 0 else \
-        f"uid {uid} cannot start this Python in the temporary folder"
+            return f"uid {uid} cannot start {sys.executable} ({str(exc)[:80]})"
+    return None if proc.returncode == 0 else f"uid {uid} cannot start {sys.executable}"
 
 
 _run = {}
