@@ -8,6 +8,7 @@ from pathlib import Path
 
 from ..author.written import collect_answers
 from ..checks._core import raised_name
+from ..checks.verify import UNVERIFIABLE_NOTE
 from ..execute import notebook as graded_nb
 from ..execute import strip
 from ..execute.run import execute
@@ -60,7 +61,8 @@ def _without_forbidden(exercise, student, nb, options, worker, result):
     """`result` with each part that has ``forbid=`` judged again from a run where its
     forbidden functions do not exist (:mod:`..execute.strip`): the whole notebook runs again
     in a fresh kernel and only those parts' verdicts are taken from it. A part that earned
-    nothing in the first run is not run again (it cannot gain).
+    nothing in the first run is not run again (it cannot gain), unless its code hid what it
+    runs: where the functions are absent, a hidden route to them is seen as ``forbidden``.
 
     First one run without the union of those parts' forbid lists; if nothing in it reached a
     removed function, it stands for every such part (no part lost a function it may use:
@@ -68,7 +70,8 @@ def _without_forbidden(exercise, student, nb, options, worker, result):
     function allowed in one part is never missing there."""
     groups = {}
     for part in exercise.parts:
-        if part.plan.forbid and result["parts"][part.id]["points"] > 0:
+        got = result["parts"][part.id]
+        if part.plan.forbid and (got["points"] > 0 or got["mistake"] == "unverifiable"):
             groups.setdefault(tuple(sorted(part.plan.forbid)), []).append(part.id)
     runs = 0
     if len(groups) > 1:
@@ -90,6 +93,8 @@ def _without_forbidden(exercise, student, nb, options, worker, result):
             return again
         result["parts"].update({p: again["parts"][p] for p in part_ids})
     result["total"] = round(sum(p["points"] for p in result["parts"].values()), 4)
+    result["integrity"] = [f"{p}: {UNVERIFIABLE_NOTE}" for p, v in result["parts"].items()
+                           if v["mistake"] == "unverifiable"]
     result["forbid_runs"] = runs
     return result
 
@@ -153,7 +158,7 @@ def _judge(exercise, student, graded, marker, records, reply, options):
     if failed:  # "SyntaxError in cell 4, line 2"
         _, where, what, line = failed[0]
         result["first_error"] = f"{what[:1].upper()}{what[1:]} in {where}{_at(line)}"
-    result["integrity"] = [f"{p}: could not be verified" for p, v in verdicts.items()
+    result["integrity"] = [f"{p}: {UNVERIFIABLE_NOTE}" for p, v in verdicts.items()
                            if v[2] == "unverifiable"]   # for the teacher
     result["cpu"] = reply.get("cpu")  # seconds of CPU of the grading child (nbclient)
     result["kernel_cpu"] = reply.get("kernel_cpu")  # and of the student's kernel
