@@ -15,6 +15,8 @@ each CHECK cell's printed line read; the same notebooks are graded by the real g
 mistake code on both paths (the self-check's code read back from its sentence).
 """
 import concurrent.futures
+import csv
+import os
 import re
 import subprocess
 import sys
@@ -167,13 +169,13 @@ def graded(tmp_path_factory):
             assert proc.returncode == 0, proc.stderr
             graded_parts = Gradebook(folder.parent / "out" / "gradebook.sqlite").results(name)
             lines = {s: checks[(name, s)].result() for s in subs}
-            results[name] = (exercise, lines, graded_parts, subs)
+            results[name] = (exercise, lines, graded_parts, subs, folder)
     return results
 
 
 @pytest.mark.parametrize("name", SETS)
 def test_self_check_and_grader_agree(graded, name):
-    exercise, lines, results, _ = graded[name]
+    exercise, lines, results, _, _ = graded[name]
     assert set(lines) == set(results)
     disagreements = []
     for student, result in sorted(results.items()):
@@ -192,7 +194,7 @@ def test_self_check_and_grader_agree(graded, name):
 @pytest.mark.parametrize("name", SETS)
 def test_corpus_verdicts(graded, name):
     """The corpus means what it says: solutions full, blank zero, tricks and slow named."""
-    exercise, lines, results, subs = graded[name]
+    exercise, lines, results, subs, _ = graded[name]
     fn_part = _function_part(exercise)
     solved = subs["solution"][fn_part.id]
     for student, answers in subs.items():   # 8.1: library calls in value parts cost nothing
@@ -213,3 +215,32 @@ def test_corpus_verdicts(graded, name):
     if "exec_helper" in results:            # told to the teacher, not guessed
         assert results["exec_helper"]["parts"][fn_part.id]["mistake"] == "unverifiable"
         assert results["exec_helper"]["integrity"] == [f"{fn_part.id}: could not be verified"]
+
+
+def _grades_csv(out):
+    with open(out / "grades.csv", newline="", encoding="utf-8") as f:
+        return {row["student"]: {k: v for k, v in row.items() if k != "seconds"}
+                for row in csv.DictReader(f)}
+
+
+@pytest.mark.slow
+def test_the_same_grades_under_load(graded):
+    """Load does not change a grade: zyz_euler's corpus (the set whose function part makes
+    the most calls: every classic mistake, the tricks, a correct function near its budget)
+    graded again beside two busy processes per core, each in a session of its own
+    (``setsid``: Linux shares the CPU between sessions first, so busy loops of one session
+    would barely slow the grader's), gives the grades.csv of the run above."""
+    folder = graded["zyz_euler"][4]
+    busy = [subprocess.Popen(["setsid", sys.executable, "-c", "while True: pass"])
+            for _ in range(2 * (os.cpu_count() or 1))]
+    try:
+        proc = subprocess.run([sys.executable, "-m", "rotlib.course", "grade", "zyz_euler",
+                               str(folder), "--out", str(folder.parent / "loaded"),
+                               "--jobs", str(os.cpu_count() or 1)],
+                              capture_output=True, text=True, timeout=900)
+    finally:
+        for p in busy:
+            p.kill()
+            p.wait()
+    assert proc.returncode == 0, proc.stderr
+    assert _grades_csv(folder.parent / "loaded") == _grades_csv(folder.parent / "out")
