@@ -173,6 +173,24 @@ def test_a_spreadsheet_saved_written_csv_keeps_its_points(tmp_path, encoding, ca
     assert "not changed" in capsys.readouterr().err
 
 
+def test_a_lossy_cp1252_save_and_semicolons_keep_the_marks_and_skips_are_named(tmp_path,
+                                                                                capsys):
+    """Excel saving as cp1252 turns θ and − into '?'; a European Excel separates with ';'.
+    The marks still apply; a row whose answer is not the student's current one is named."""
+    out = tmp_path / "out"
+    answer = "θ − π/2 is where the pitch locks"
+    shard(out, [result("ana", 2, 5, written={"why": {"text": answer, "max": 3.0}}),
+                result("ben", 2, 5, written={"why": {"text": "new answer", "max": 3.0}})])
+    filled = tmp_path / "filled.csv"
+    lossy = answer.encode("cp1252", "replace").decode("cp1252")
+    filled.write_bytes(("student;part;answer;points;comment\r\n"
+                        f"ana;why;{lossy};2,5;ok\r\nben;why;old answer;3;\r\n").encode("cp1252"))
+    assert course_cli.main(["report", "--out", str(out), "--manual", str(filled)]) == 0
+    got, err = rows(out / "grades.csv"), capsys.readouterr().err
+    assert got["ana"]["why"] == "2.5" and got["ben"]["why"] == "0"
+    assert "1 mark(s) applied" in err and "1 mark(s) not applied" in err and "  ben, why" in err
+
+
 def test_changing_a_stored_point_needs_overwrite(tmp_path, capsys):
     out = tmp_path / "out"
     book = shard(out, [result("ana", 2, 5, written={"why": {"text": "A.", "max": 3.0}})])
@@ -225,10 +243,18 @@ def test_lateness_from_upload_times_not_extraction(tmp_path):
     on_time = result("a", 2, 5, submitted="2026-11-30T12:00:00+00:00")
     after = result("b", 2, 5, submitted="2026-12-02T01:00:00+00:00")
     marked = result("c", 2, 5, submitted="2026-11-30T12:00:00+00:00", late_marker=True)
-    out = apply_lateness({"a": on_time, "b": after, "c": marked}, due, penalty=0.1)
+    unknown = result("d", 2, 5, late_marker=True)        # no upload time: the marker decides
+    graced_marked = result("e", 2, 5, submitted="2026-12-02T00:30:00+00:00", late_marker=True)
+    out = apply_lateness({"a": on_time, "b": after, "c": marked, "d": unknown}, due,
+                         penalty=0.1)
     assert out["a"]["total"] == 7 and "late_hours" not in out["a"]
     assert out["b"]["total"] == 6.3 and out["b"]["late_hours"] == 1.02
-    assert out["c"]["total"] == 6.3 and out["c"]["late_hours"] == 0
+    assert out["c"]["total"] == 7 and "late_hours" not in out["c"]   # Canvas's due date is not ours
+    assert out["d"]["total"] == 6.3 and out["d"]["late_hours"] == 0
+    extended = apply_lateness({"c": marked}, due, penalty=0.1,
+                              extensions={"c": "2026-12-05T23:59+00:00"})
+    assert extended["c"]["total"] == 7
+    assert apply_lateness({"e": graced_marked}, due, penalty=0.1, grace_hours=2)["e"]["total"] == 7
     capped = apply_lateness({"b": result("b", 2, 5, submitted="2026-12-20T00:00:00+00:00")},
                             due, penalty=0.1, cap=0.3)
     assert capped["b"]["total"] == 4.9

@@ -366,7 +366,7 @@ def test_no_worker_can_start(tiny, tmp_path, monkeypatch):
 
 def test_a_class_graded_from_its_folder(tiny, tmp_path, capsys):
     """`grade --class`: roster, deadline, late policy and LMS from class.toml; lateness from
-    the zip's entry times and Canvas's LATE, never from extraction; an unreadable member is
+    the zip's entry times, never from extraction (Canvas's LATE yields to them); an unreadable member is
     its student's row; Canvas's user id in canvas.csv; the gradebook holds it all."""
     klass = tmp_path / "klass"
     assert course_cli.main(["init", str(klass), "--set", "tiny"]) == 0
@@ -388,7 +388,8 @@ def test_a_class_graded_from_its_folder(tiny, tmp_path, capsys):
     assert (got["alice"]["total"], got["alice"]["late_hours"]) == ("5", "")
     assert got["bob"]["status"] == "ok" and got["bob"]["late_hours"] == "36.02"
     assert got["bob"]["total"] == "4" and got["bob"]["penalty"] == "1"     # 2 days: -20 %
-    assert got["carol"]["total"] == "4.5" and got["carol"]["late_hours"] == "0"
+    # Canvas's LATE, but uploaded before the class's deadline: on time (the upload decides)
+    assert (got["carol"]["total"], got["carol"]["late_hours"]) == ("5", "")
     assert got["dave"]["status"].startswith("zip member not extracted: nested")
     assert got["absent"]["status"] == "no submission" and len(got) == 5
     with open(klass / "tiny" / "canvas.csv", newline="") as f:
@@ -400,3 +401,25 @@ def test_a_class_graded_from_its_folder(tiny, tmp_path, capsys):
                             "--jobs", "2", "--cell-timeout", str(CELL_TIMEOUT)]) == 0
     assert "3 of 3 already graded" in capsys.readouterr().err
     assert rows(klass / "tiny") == got
+
+
+def test_a_class_sharded_on_two_machines_merges_from_the_class_folders(tiny, tmp_path, capsys):
+    """Each machine has its copy of the class folder and grades its shard with `--class`;
+    `merge` of those class folders finds the shards' results in CLASSDIR/SET/ (not the
+    class's own gradebook) and writes the class's grades with no option given again."""
+    import shutil
+    klass = tmp_path / "klass"
+    assert course_cli.main(["init", str(klass), "--set", "tiny"]) == 0
+    subs = klass / "subs"
+    for name in ("ann", "ben", "cyd"):
+        write(subs, f"{name}.ipynb", solved())
+    (klass / "class.toml").write_text('[sets.tiny]\nsubmissions = "subs"\n')
+    machines = [tmp_path / "m1", tmp_path / "m2"]
+    for k, machine in enumerate(machines, start=1):
+        shutil.copytree(klass, machine)
+        assert course_cli.main(["grade", "tiny", "--class", str(machine), "--source", str(tiny),
+                                "--shard", f"{k}/2", "--cell-timeout", str(CELL_TIMEOUT)]) == 0
+    capsys.readouterr()
+    assert course_cli.main(["merge", *map(str, machines), "--class", str(klass)]) == 0
+    got = rows(klass / "tiny")
+    assert set(got) == {"ann", "ben", "cyd"} and {r["total"] for r in got.values()} == {"5"}

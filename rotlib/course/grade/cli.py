@@ -133,7 +133,7 @@ def run(args):
             results = grade_all(exercise, found, Path(out), options, args.jobs,
                                 regrade=True if args.force else set(args.regrade),
                                 outputs=outputs, book=book, settings=settings)
-        if klass is not None and len(book.set_names()) > 1 and results is not None:
+        if book is not None and len(book.set_names()) > 1 and results is not None:
             from ..report.gradebook_view import write_gradebook_view
             print(f"grade: wrote {write_gradebook_view(klass.folder, book)} (every set)",
                   file=sys.stderr)

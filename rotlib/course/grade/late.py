@@ -5,7 +5,9 @@ a roster's ``deadline`` column per student, or a per-student extension of ``clas
 (ISO 8601, e.g. ``2027-03-01T23:59`` in the grading machine's time zone, or with an offset,
 ``2027-03-01T23:59+01:00``). The submission's time is its upload time: the zip entry's time
 of an LMS download (kept when the member is extracted), else the file's modification time as
-the collection left it; Canvas's ``LATE`` in a file name counts as late too. Lateness is its
+the collection left it. Canvas's ``LATE`` in a file name counts as one day late only where
+there is no upload time or no deadline to compare (Canvas sets it against its own due date,
+which knows neither the class's extensions nor its grace period). Lateness is its
 own columns of ``grades.csv`` (``late_hours``, ``penalty``), not status text; with a penalty
 F every part loses the fraction F of its points per started day after the grace period, at
 most the cap.
@@ -40,8 +42,8 @@ def apply_lateness(results, deadline=None, roster=None, penalty=0.0, grace_hours
 
     A student's deadline is their entry in `extensions`, else the roster's ``deadline``
     column, else `deadline`. A submission is late when its upload time is more than
-    `grace_hours` after it, or when the LMS marked it late (Canvas's ``LATE`` in the file
-    name: then at least one started day). At most the fraction `cap` of the points is lost.
+    `grace_hours` after it, or, with no upload time or no deadline, when the LMS marked it
+    late (Canvas's ``LATE`` in the file name: one started day). At most the fraction `cap` of the points is lost.
     The lateness is its own fields (``late_hours``, ``penalty``: points deducted), not status.
     """
     roster, extensions = roster or {}, extensions or {}
@@ -52,7 +54,10 @@ def apply_lateness(results, deadline=None, roster=None, penalty=0.0, grace_hours
         when = result.get("submitted")
         hours = (datetime.fromisoformat(when) - due).total_seconds() / 3600 \
             if due is not None and when else None
-        marked = bool(result.get("late_marker"))
+        # the upload time against this student's deadline decides (it knows the extension
+        # and the grace); the LMS's marker, set against the LMS's own due date, only when
+        # there is no upload time or no deadline to compare it with
+        marked = hours is None and bool(result.get("late_marker"))
         if not marked and (hours is None or hours <= grace_hours):
             continue
         hours = max(hours or 0.0, 0.0)

@@ -47,7 +47,12 @@ def decode_csv(path):
 
 def read_manual(path):
     """``{(student, part): (answer, points or None, comment)}`` of a filled-in written.csv."""
-    reader = csv.DictReader(io.StringIO(decode_csv(path), newline=""))
+    text = decode_csv(path)
+    try:   # a European spreadsheet saves with semicolons, some with tabs
+        dialect = csv.Sniffer().sniff(text.split("\n", 1)[0], delimiters=",;\t")
+    except csv.Error:
+        dialect = csv.excel
+    reader = csv.DictReader(io.StringIO(text, newline=""), dialect=dialect)
     missing = [c for c in COLUMNS if c not in (reader.fieldnames or [])]
     if missing:
         raise UsageError(f"{path}: missing column(s) {', '.join(missing)} "
@@ -70,18 +75,23 @@ def same_answer(a, b):
     def norm(text):
         text = cell(unicodedata.normalize("NFC", text or ""), MAX_CELL)
         return text[1:] if text.startswith("'") else text
-    return norm(a) == norm(b)
+
+    def as_cp1252(text):   # what a spreadsheet saving as cp1252 leaves of θ or −: "?"
+        return text.encode("cp1252", "replace").decode("cp1252")
+    return norm(a) in (norm(b), as_cp1252(norm(b)))
 
 
 def import_marks(book, set_name, results, rows, overwrite=False, where="written.csv"):
     """Store the points and comments of `rows` (:func:`read_manual`'s form) for the current
     answers of `results`; return the lines of what was not applied (needs `overwrite`)."""
     stored = book.written(set_name)
-    held = []
+    held, skipped, applied = [], [], 0
     for (student, part), (answer, points, comment) in sorted(rows.items()):
         current = ((results.get(student) or {}).get("written") or {}).get(part)
         if current is None or not same_answer(answer, current["text"]):
-            continue    # not this submission's answer (an old copy, a resubmission)
+            if points is not None or comment:   # not this submission's answer: never applied
+                skipped.append(f"{student}, {part}")
+            continue
         old_answer, old_points, old_comment = stored.get((student, part), (None, None, ""))
         if old_answer is None or not same_answer(old_answer, current["text"]):
             old_points, old_comment = None, ""
@@ -94,6 +104,15 @@ def import_marks(book, set_name, results, rows, overwrite=False, where="written.
                         f"{_mark(points, comment)}")
             continue
         book.mark(set_name, student, part, current["text"], points, comment)
+        applied += 1
+    if applied or skipped:
+        print(f"grade: {where}: {applied} mark(s) applied", file=sys.stderr)
+    if skipped:
+        print(f"grade: {where}: {len(skipped)} mark(s) not applied: the answer in the file is "
+              "not the student's current answer (an old copy, a resubmission, or the answer "
+              "column edited or emptied):", file=sys.stderr)
+        for line in skipped:
+            print(f"  {line}", file=sys.stderr)
     if held:
         print(f"grade: {where}: {len(held)} stored mark(s) not changed (give --overwrite to "
               "apply them):", file=sys.stderr)

@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 from ..report.classreport import terminal_lines
+from ..report.gradebook_view import write_gradebook_view
 from . import classdir
 from .gradebook import Gradebook
 from .options import UsageError
@@ -40,7 +41,7 @@ def run(args):
     """Entry point of ``merge``: 0 when merged, 2 when the command cannot run."""
     try:
         klass = classdir.load(args.classdir) if args.classdir else None
-        shards = [open_results(Path(p)) for p in args.outputs]
+        shards = [book for p in args.outputs for book in open_results(Path(p))]
         names = sorted({n for book in shards for n in book.set_names()})
         if not names:
             raise UsageError("no saved results to merge")
@@ -59,6 +60,9 @@ def run(args):
                 print(f"merge: {line}", file=sys.stderr)
             print(f"merge: {students} students from {len(args.outputs)} folders; wrote "
                   f"{out / 'grades.csv'} and {out / 'report.html'}", file=sys.stderr)
+        if klass is not None and len(Gradebook(klass.gradebook).set_names()) > 1:
+            view = write_gradebook_view(klass.folder, Gradebook(klass.gradebook))
+            print(f"merge: wrote {view} (every set)", file=sys.stderr)
     except UsageError as exc:
         print(f"merge: {exc}", file=sys.stderr)
         return 2
@@ -66,16 +70,21 @@ def run(args):
 
 
 def open_results(folder):
-    """The gradebook of a grade output or class folder (an older output's ``.grades/``
-    folder read into one in memory)."""
+    """The gradebooks of a grade output (one; an older output's ``.grades/`` folder read into
+    one in memory) or of a class folder: the shards' own, ``CLASSDIR/SET/gradebook.sqlite``
+    (``grade --class --shard`` keeps them there), else the class's."""
+    if (folder / classdir.CLASS_FILE).is_file():
+        shards = sorted(folder.glob(f"*/{classdir.GRADEBOOK}"))
+        if shards:
+            return [Gradebook(path) for path in shards]
     path = folder / classdir.GRADEBOOK
     if path.is_file():
-        return Gradebook(path)
+        return [Gradebook(path)]
     if not (folder / ".grades").is_dir():
         raise UsageError(f"{folder} holds no saved results (no {path}): is it a grade output?")
     book = Gradebook(":memory:")
     book.import_legacy(folder / ".grades")
-    return book
+    return [book]
 
 
 def compare_settings(shards, set_name):

@@ -149,6 +149,7 @@ def finish(outdir, set_name, book, outputs=None, unsaved=None):
     results.update(unsaved or {})
     if not results:
         raise UsageError(f"the gradebook holds no results of {set_name}")
+    results = _in_notebook_order(results)
     template = next(iter(results.values()))
     for student in roster:
         if student not in results:
@@ -218,6 +219,20 @@ def _no_submission(template, student):
                    "mistake": None, "notes": []} for pid, p in template["parts"].items()}
     return {"student": student, "set": template["set"], "parts": parts, "total": 0.0,
             "max": template["max"], "status": NO_SUBMISSION, "problems": []}
+
+
+def _in_notebook_order(results):
+    """`results` with each one's parts in the set's order (its ``order``; the gradebook
+    stores keys sorted), so columns, feedback and report follow the notebook."""
+    order = next((r["order"] for r in results.values() if r.get("order")), None)
+    if not order:
+        return results
+    rank = {pid: k for k, pid in enumerate(order)}
+    out = {}
+    for student, r in results.items():
+        r = out[student] = dict(r)
+        r["parts"] = dict(sorted(r["parts"].items(), key=lambda kv: rank.get(kv[0], len(rank))))
+    return out
 
 
 def _written_ids(results):

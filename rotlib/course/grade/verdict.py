@@ -305,6 +305,7 @@ def _result(exercise, student, verdicts, status, problems, notes):
                           "mistake": mistake, "notes": notes.get(part.id, [])}
     total = round(sum(p["points"] for p in parts.values()), 4)
     return {"student": student, "set": exercise.name, "parts": parts, "total": total,
-            "max": exercise.max_points, "status": status, "problems": problems}
+            "max": exercise.max_points, "status": status, "problems": problems,
+            "order": [part.id for part in exercise.parts]}   # the gradebook sorts keys
 
 
