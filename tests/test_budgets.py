@@ -68,7 +68,7 @@ while time.monotonic() < end:
 def test_a_cell_is_timed_by_its_cpu_not_by_the_clock(tmp_path):
     """With a 3 s cell budget: a cell that runs 8 s of wall clock at a fifth of a core (as on
     a busy machine) uses 1.6 s of CPU and is not cut; a cell that sleeps is cut once it has
-    waited IDLE_FACTOR times its budget, long before the wall-clock bound."""
+    waited its budget, long before the wall-clock bound (the notebook may run twice: forbid)."""
     subs = tmp_path / "subs"
     subs.mkdir()
     nbformat.write(source_notebook(), tmp_path / "tiny.ipynb")
@@ -85,4 +85,4 @@ def test_a_cell_is_timed_by_its_cpu_not_by_the_clock(tmp_path):
     assert rows["asleep"]["status"] == "timed out in cell 3"
     seconds = float(next(ln for ln in proc.stderr.splitlines() if " asleep " in ln)
                     .rsplit(" ", 1)[1].rstrip("s"))
-    assert seconds < 3 * _collect.IDLE_FACTOR + 15 < 3 * _collect.WALL_FACTOR
+    assert seconds < 2 * (3 + 6) < 3 * _collect.WALL_FACTOR

@@ -330,7 +330,7 @@ def test_grader_side_work_is_bounded(graded):
     assert "timed out in cell" in (graded["out"] / "feedback" / "magic_heavy.md").read_text()
     seconds = float(next(ln for ln in graded["proc"].stderr.splitlines()
                          if " magic_heavy " in ln).rsplit(" ", 1)[1].rstrip("s"))
-    assert seconds < 25  # unbounded, IPython's translation alone takes minutes
+    assert seconds < 120  # wall clock, any load: unbounded, IPython's translation takes ~10 min
     for student in ("error_sparse", "error_fifo", "error_link"):
         assert status(graded, student) == "kernel died in cell 3"
         assert total(graded, student) == 0

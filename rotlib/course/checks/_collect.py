@@ -71,11 +71,11 @@ def _rotlib_error(exc):
     return {"error": f"{type(exc).__name__}: {str(exc)[:160]}"}
 
 
-def _rotlib_idle(used, waited, budget):
+def _rotlib_idle(used, waited, budget, idle_factor=IDLE_FACTOR):
     """True when code that has used ``used`` CPU seconds in ``waited`` seconds of wall-clock
-    time should stop for waiting: ``IDLE_FACTOR`` times its budget while idle, or
+    time should stop for waiting: ``idle_factor`` times its budget while idle, or
     ``WALL_FACTOR`` times it in any case."""
-    return waited > budget * WALL_FACTOR or (waited > budget * IDLE_FACTOR
+    return waited > budget * WALL_FACTOR or (waited > budget * idle_factor
                                              and used < IDLE_SHARE * waited)
 
 
@@ -190,8 +190,11 @@ def _rotlib_collect_quietly(thunk, part, inputs, call_kwargs, unpack, budget, to
                     continue
                 try:
                     args = tuple(x) if unpack else (x,)
-                    outputs.append(_rotlib_encode(_rotlib_call(answer, args, dict(kw), budget,
-                                                               watch)))
+                    start = time.process_time()
+                    value = _rotlib_call(answer, args, dict(kw), budget, watch)
+                    if time.process_time() - start > budget:   # its alarm caught or ignored
+                        raise TimeoutError(f"no answer within {budget:g} s of CPU time")
+                    outputs.append(_rotlib_encode(value))
                 except Exception as exc:
                     outputs.append(_rotlib_error(exc))
     finally:

@@ -24,7 +24,7 @@ from jupyter_client.manager import AsyncKernelManager
 from nbclient import NotebookClient
 from nbclient.exceptions import DeadKernelError
 
-from ..checks._collect import PART_BUDGET, WALL_FACTOR, _rotlib_idle
+from ..checks._collect import IDLE_FACTOR, PART_BUDGET, WALL_FACTOR, _rotlib_idle
 from . import isolation, sandbox
 
 MAX_PROBE_OUTPUT = 1 << 20
@@ -117,10 +117,13 @@ class GradingClient(NotebookClient):
                          on_cell_executed=self._cell_executed)
 
     def budget_of(self, cell):
-        """CPU seconds of the kernel a cell may use: the cell timeout, and for a probe at least
-        its part's budget (:mod:`..checks._collect`) and some slack."""
-        probe = any(c is cell for i, c in enumerate(self.nb.cells) if i in self.probes)
-        return max(self.timeout, PART_BUDGET + PROBE_SLACK) if probe else self.timeout
+        """CPU seconds of the kernel a cell may use: the cell timeout; a probe its part's
+        budget (:mod:`..checks._collect`) and some slack, measured here, outside the kernel,
+        where the student's code cannot replace the clock the kernel's own bound reads."""
+        return PART_BUDGET + PROBE_SLACK if self._is_probe(cell) else self.timeout
+
+    def _is_probe(self, cell):
+        return any(c is cell for i, c in enumerate(self.nb.cells) if i in self.probes)
 
     def timeout_of(self, cell):
         """nbclient's wall-clock bound on a cell, only a backstop: :meth:`_over` decides."""
@@ -131,7 +134,10 @@ class GradingClient(NotebookClient):
         kernel was idle (sleeping, blocked): a busy machine slows a cell, it does not end it."""
         used = sandbox.tree_cpu_seconds(self.km.provisioner.pid) - self.cpu_at_start
         budget = self.budget_of(cell)
-        return used > budget or _rotlib_idle(used, time.monotonic() - self.started, budget)
+        # a student's cell idle past its budget stops; a probe waits out the kernel's own
+        # bounds on its calls (IDLE_FACTOR), which give the part its "took too long" verdict
+        return used > budget or _rotlib_idle(used, time.monotonic() - self.started, budget,
+                                             IDLE_FACTOR if self._is_probe(cell) else 1)
 
     def _cell_starts(self, cell, cell_index):
         self.started, self.late = time.monotonic(), False
@@ -251,7 +257,7 @@ def _execute(client, record):
             record(event="kernel started", pid=pid)
             for index, cell in enumerate(client.nb.cells):
                 used, budget = sandbox.tree_cpu_seconds(pid), client.plan["timeout"]
-                if used > budget or _rotlib_idle(used, time.monotonic() - start, budget):
+                if used > budget or _rotlib_idle(used, time.monotonic() - start, budget, 1):
                     record(event="out of time")   # the notebook's CPU budget, or idle past it
                     raise _Stop
                 await client.async_execute_cell(cell, index)
