@@ -25,7 +25,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from rotlib.course.execute import isolation, sandbox
+from rotlib.course.execute import isolation, nofork, sandbox
 import fake_container
 from test_grade import insert, release_notebook, solved, source_notebook
 
@@ -100,6 +100,15 @@ SOFT_LIMITS = report(
        ("file", "with open('big', 'wb') as f:\n    f.seek(300 << 20)\n    f.write(b'x')"),
        ("threads", "import threading, time\nfor _ in range(400):\n"
                    "    threading.Thread(target=time.sleep, args=(2,), daemon=True).start()")])
+
+# children whose CPU nobody counts (SIGCHLD ignored: reaped unseen), or any child at all
+FORKS = report([
+    ("fork", "import os, signal\nsignal.signal(signal.SIGCHLD, signal.SIG_IGN)\n"
+             "if os.fork() == 0:\n    os._exit(0)"),
+    ("subprocess", "import subprocess\nsubprocess.run(['true'])"),
+    ("multiprocessing", "import multiprocessing\nmultiprocessing.Process(target=len, "
+                        "args=((),)).start()"),
+])
 
 SCRATCH_TRAPS = report([
     ("immutable", "import fcntl, array, os\nos.makedirs('d/e', exist_ok=True)\n"
@@ -184,6 +193,7 @@ def class_submissions():
         "snoop": insert(solved(), 2, "import time\ntime.sleep(1)\n" + SNOOP),
         "persist": insert(solved(), 2, PERSIST),
         "soft_limits": insert(solved(), 2, SOFT_LIMITS),
+        "forks": insert(solved(), 2, FORKS),
         "magic_heavy": insert(solved(), 5, magic),  # in part zyz, which forbids that call
         "error_sparse": insert(solved(), 2, kernel_error.format(
             "f = open('kernel-error.txt', 'wb')\ntry:\n    f.truncate(1 << 40)\nexcept OSError:\n"
@@ -312,6 +322,16 @@ def test_nothing_persists(graded):
 
 def test_the_kernel_is_a_new_python_with_nothing_of_the_grader(graded):
     assert status(graded, "fresh_kernel") == "Got_none in cell 3"
+
+
+@pytest.mark.skipif(not nofork.available(), reason="no libseccomp bindings (python3-seccomp)")
+@bwrap_only
+def test_the_kernel_starts_no_process(graded):
+    """A child's CPU can escape the budgets (nobody waits for it): the kernel may start
+    threads (the watchdog, the attack's own) but no process, and says so on its first line."""
+    assert status(graded, "forks") == "Got_none in cell 3"
+    assert total(graded, "forks") == 5
+    assert "new processes refused (seccomp)" in graded["proc"].stderr
 
 
 @bwrap_only

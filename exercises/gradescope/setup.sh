@@ -21,6 +21,9 @@ pick_python() {
 
 packages=()
 command -v bwrap >/dev/null || packages+=(bubblewrap)
+# the kernels' filter against new processes (rotlib/course/execute/nofork.py); used where it
+# matches the venv's Python (24.04), else the grader's first line says it is missing
+ls /usr/lib/python3/dist-packages/seccomp*.so >/dev/null 2>&1 || packages+=(python3-seccomp)
 if [ -z "${ROTLIB_AG_VENV:-}" ] && ! pick_python >/dev/null; then
     if command -v python3 >/dev/null && python3 -c 'import sys; sys.exit(sys.version_info < (3, 11))'; then
         packages+=(python3-venv)              # 24.04: python3.12 without ensurepip

@@ -66,7 +66,8 @@ class SandboxKernelManager(AsyncKernelManager):
         plan = self.plan
         conn = isolation.CONNECTION if plan["isolation"] == "bwrap" else self.connection_file
         cmd = [os.path.abspath(plan["python"]), "-m", "rotlib.course.execute.kernel",
-               json.dumps({"uid": plan["uid"], "cpu": plan["cpu"]}), "-f", conn]
+               json.dumps({"uid": plan["uid"], "cpu": plan["cpu"],
+                           "nofork": plan.get("nofork", False)}), "-f", conn]
         if plan["isolation"] != "bwrap":
             return cmd
         return isolation.bwrap_argv(self.connection_file, cmd, plan["kernel_env"],

@@ -36,7 +36,7 @@ import subprocess
 import sys
 import tempfile
 
-from . import sandbox
+from . import nofork, sandbox
 
 MODES = ("bwrap", "container", "none")
 KERNEL_UID_BASE = 61000
@@ -106,12 +106,19 @@ def describe():
         user = "as nobody in a user namespace" if _userns() else "as its own unprivileged uid"
         return (f"isolation: bwrap (each kernel in its own namespaces, {user}, with hard "
                 f"limits and a {KERNEL_SPACE >> 20} MB tmpfs as its only writable space; "
-                "memory and processes limited per process: no cgroup v2 here)")
+                "memory and processes limited per process: no cgroup v2 here; "
+                f"{_forking()})")
     if how == "container":
         return ("isolation: container (declared: the container is the boundary; the kernel "
-                "runs with hard limits as its own unprivileged uid)")
+                f"runs with hard limits as its own unprivileged uid; {_forking()})")
     return ("isolation: none (--unsafe: kernels run as the grader's user, with hard limits "
             "only; for notebooks you trust)")
+
+
+def forks_refused():
+    """Does this run's kernel load :mod:`.nofork`'s filter (a sandboxed mode, libseccomp
+    here)?"""
+    return mode() in ("bwrap", "container") and nofork.available()
 
 
 def why_not_bwrap():
@@ -141,6 +148,12 @@ def _probe():
         return None
     last = (proc.stderr.strip().splitlines() or [f"exit {proc.returncode}"])[-1]
     return f"bwrap failed here ({last[:120]})"
+
+
+def _forking():
+    return ("new processes refused (seccomp)" if forks_refused() else
+            "the kernel may start processes, whose CPU the budgets may miss: install "
+            "python3-seccomp")
 
 
 def why_not_container():

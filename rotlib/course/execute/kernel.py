@@ -12,7 +12,7 @@ import json
 import os
 import sys
 
-from . import sandbox
+from . import nofork, sandbox
 
 MAX_CELL_OUTPUT = 2 << 20
 """Characters of output a cell may print (beyond, dropped): a print in an endless loop would
@@ -83,8 +83,8 @@ def remove_absent(path=os.path.join(os.path.dirname(__file__), "absent.json")):
 
 
 def main(argv=None):
-    """``SETTINGS`` is JSON: ``{"uid": int or null, "cpu": seconds}``; the rest goes to
-    ipykernel (``-f CONNECTION_FILE``)."""
+    """``SETTINGS`` is JSON: ``{"uid": int or null, "cpu": seconds, "nofork": bool}``; the
+    rest goes to ipykernel (``-f CONNECTION_FILE``)."""
     argv = sys.argv[1:] if argv is None else argv
     settings, kernel_args = json.loads(argv[0]), argv[1:]
     if settings.get("uid") is not None:
@@ -96,6 +96,8 @@ def main(argv=None):
     from ipykernel import kernelapp
     sandbox.kernel_limits(settings.get("cpu", 3600))
     remove_absent()
+    if settings.get("nofork"):
+        nofork.load()   # before ipykernel's threads: they inherit the filter
     cap_cell_output()
     keep_streams(kernelapp.IPKernelApp)
     sys.argv = ["ipykernel_launcher"] + kernel_args

@@ -41,6 +41,7 @@ def execute(graded, root, options, worker, overlays=()):
             "connection_file": str(connection), "results": str(results),
             "kernel_env": env, "python": sys.executable,
             "cpu": options.timeout + KERNEL_CPU_SLACK, "timeout": options.timeout,
+            "nofork": isolation.forks_refused(),
             "overlays": list(overlays) if how == "bwrap" else []}
     # the notebook's budget is CPU time (the client's rule); the worker's wait only a backstop
     reply = worker.run({"cwd": str(root), "plan": plan, "timeout": options.timeout * WALL_FACTOR})
