@@ -88,7 +88,7 @@ def ensure_environment(root=ROOT, venv=VENV, sections=SECTIONS["test"]):
     if environment_is_current(root, venv, sections):
         return
     print(f"run.py: installing [{'] ['.join(sections)}] of environment.txt into {venv.name}/ "
-          "(first run or changed pins; a minute or two)", flush=True)
+          "(first run or changed pins: a few minutes)", flush=True)
     if not venv_python(venv).is_file():
         subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     wanted = venv / "requirements.txt"  # inside the environment: the checkout stays clean
