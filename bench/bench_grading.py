@@ -26,6 +26,8 @@ from pathlib import Path
 
 import nbformat
 
+from rotlib.course.grade.gradebook import Gradebook
+
 ROOT = Path(__file__).resolve().parents[1] / "exercises"
 
 
@@ -99,6 +101,9 @@ def grade(args, subs, out, checkout=None):
                     "--cell-timeout", str(args.cell_timeout)],
                    check=True, stderr=subprocess.DEVNULL, env=env, cwd=out.parent)
     wall = time.monotonic() - start
+    book = out / "gradebook.sqlite"
+    if book.is_file():   # the gradebook holds every result; an older grader's .grades/ files
+        return wall, Gradebook(book).results(args.set)
     results = {p.stem: json.loads(p.read_text())["result"]
                for p in (out / ".grades").glob("*.json")}
     return wall, results
