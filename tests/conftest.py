@@ -9,6 +9,8 @@ suite stays well under a minute on two cores, and, when CI is set, derandomised 
 and no example database, so that a CI run is reproducible and writes nothing.
 """
 
+import contextlib
+import fcntl
 import os
 import pathlib
 import sys
@@ -36,6 +38,32 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "rotlib"))
 
 # after the profile is loaded: the strategies module decorates tests with @settings
 from strategies import sample_sets  # noqa: E402
+
+
+@contextlib.contextmanager
+def _machine_lock(tmp_path_factory, how):
+    """A lock all workers of this run share (the parent of their temporary folders)."""
+    with open(tmp_path_factory.getbasetemp().parent / "rotlib-machine.lock", "a") as f:
+        fcntl.flock(f, how)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
+
+
+@pytest.fixture(scope="module")
+def no_machine_load(tmp_path_factory):
+    """While a module that uses this runs (the browser tests: their waits are wall-clock),
+    no test loads the machine on purpose."""
+    with _machine_lock(tmp_path_factory, fcntl.LOCK_SH):
+        yield
+
+
+@pytest.fixture
+def machine_load(tmp_path_factory):
+    """A test that starts busy processes waits until no `no_machine_load` module runs."""
+    with _machine_lock(tmp_path_factory, fcntl.LOCK_EX):
+        yield
 
 
 @pytest.fixture(scope="session")

@@ -224,7 +224,7 @@ def _grades_csv(out):
 
 
 @pytest.mark.slow
-def test_the_same_grades_under_load(graded):
+def test_the_same_grades_under_load(graded, machine_load):
     """Load does not change a grade: zyz_euler's corpus (the set whose function part makes
     the most calls: every classic mistake, the tricks, a correct function near its budget)
     graded again beside two busy processes per core, each in a session of its own

@@ -40,7 +40,7 @@ import run  # the README's two commands (conftest puts the course folder on sys.
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
-pytestmark = pytest.mark.browser
+pytestmark = [pytest.mark.browser, pytest.mark.usefixtures("no_machine_load")]
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 # Chromium as this machine needs it: root (no sandbox), no GPU, and none of the background
