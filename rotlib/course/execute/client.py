@@ -110,6 +110,7 @@ class GradingClient(NotebookClient):
         self.guards = {int(k): v for k, v in plan.get("guards", {}).items()}
         self.stdout = {}
         self.started = None
+        self.probe_cells = {id(c) for i, c in enumerate(nb.cells) if i in self.probes}
         super().__init__(nb, km=km, timeout=max(1, round(plan["cell_timeout"])),
                          allow_errors=True, interrupt_on_timeout=True, error_on_timeout=None,
                          startup_timeout=30, record_timing=False, iopub_timeout=2,
@@ -124,7 +125,7 @@ class GradingClient(NotebookClient):
         return PART_BUDGET + PROBE_SLACK if self._is_probe(cell) else self.timeout
 
     def _is_probe(self, cell):
-        return any(c is cell for i, c in enumerate(self.nb.cells) if i in self.probes)
+        return id(cell) in self.probe_cells
 
     def timeout_of(self, cell):
         """nbclient's wall-clock bound on a cell, only a backstop: :meth:`_over` decides."""
@@ -243,7 +244,7 @@ def run_plan(plan):
     except Exception as exc:  # noqa: BLE001 -- the kernel did not start: not the student's grade
         record(event="client error", error=plain(type(exc).__name__))
     pid = km.provisioner.pid if km.provisioner is not None else None
-    cpu = sum(sandbox.cpu_seconds(p) for p in sandbox.descendants(pid) + [pid]) if pid else 0
+    cpu = sandbox.tree_cpu_seconds(pid) if pid else 0
     record(event="kernel cpu", cpu=round(cpu, 3),
            stderr=bytes(km.stderr_tail).decode("utf-8", errors="replace"))
 

@@ -135,16 +135,6 @@ def kill_tree(pid, include_self=True, reap=True):
         time.sleep(0.01)
 
 
-def cpu_seconds(pid):
-    """User and system CPU seconds `pid` has used so far (0 if it is gone)."""
-    try:
-        with open(f"/proc/{pid}/stat", "rb") as f:
-            fields = f.read().rsplit(b")", 1)[1].split()
-    except (OSError, IndexError):
-        return 0.0
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
 def tree_cpu_seconds(pid):
     """CPU seconds `pid`, its descendants and the children they have reaped have used."""
     total = 0.0
