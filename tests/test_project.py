@@ -1,5 +1,7 @@
 """The project's promises to a newcomer: the README's commands are the ones CI runs, they
 install only what changed, and environment.txt pins every version."""
+import ast
+import json
 import pathlib
 import re
 
@@ -105,11 +107,47 @@ def test_the_course_section_holds_what_the_lessons_import():
         assert name in course, name
     for name in ("pytest", "hypothesis", "playwright", "nbval"):
         assert name not in course, name
-    imported = set()
     for path in sorted((ROOT / "notebooks").glob("*.ipynb")):
-        imported |= set(re.findall(r"(?:from|import) (scipy|transforms3d|pytest|hypothesis)\b",
-                                   path.read_text()))
-    assert imported <= course, imported - course
+        for n, tree in _code_cells(path):
+            for node, guarded in _imports(tree):
+                top = (node.module if isinstance(node, ast.ImportFrom) else
+                       node.names[0].name).split(".")[0]
+                assert top not in TEST_ONLY or guarded, (
+                    f"{path.name} cell {n}: `{top}` is not installed by `run.py lab`; import it "
+                    "in a try whose except ImportError says how to get it")
+
+
+TEST_ONLY = {"scipy", "transforms3d", "pytest", "hypothesis", "nbval", "playwright"}
+
+
+def _code_cells(path):
+    """(index, AST) of each code cell, IPython's % and ! lines left out."""
+    for n, cell in enumerate(json.loads(path.read_text())["cells"]):
+        if cell["cell_type"] == "code":
+            lines = "".join(cell["source"]).splitlines()
+            yield n, ast.parse("\n".join(l for l in lines if not l.lstrip().startswith(("%", "!"))))
+
+
+def _imports(tree, guarded=False):
+    """Every import statement under `tree`, and whether a try catching ImportError holds it."""
+    for node in ast.iter_child_nodes(tree):
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            yield node, guarded
+        inside = guarded
+        if isinstance(node, ast.Try):
+            names = {ast.unparse(h.type) for h in node.handlers if h.type is not None}
+            if names & {"ImportError", "ModuleNotFoundError"}:
+                for child in node.body:
+                    yield from _imports(ast.Module(body=[child], type_ignores=[]), True)
+                for part in (*node.handlers, *node.orelse, *node.finalbody):
+                    yield from _imports(ast.Module(body=[part], type_ignores=[]), guarded)
+                continue
+        yield from _imports(node, inside)
+
+
+def test_the_guarded_lesson_cells_are_found():
+    tree = ast.parse("try:\n    import scipy\nexcept ImportError:\n    pass\nimport transforms3d\n")
+    assert [(type(n).__name__, g) for n, g in _imports(tree)] == [("Import", True), ("Import", False)]
 
 
 def test_the_repository_tracks_no_link_that_leaves_it():
