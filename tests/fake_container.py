@@ -16,6 +16,7 @@ import subprocess
 import sys
 import tempfile
 
+COURSE = pathlib.Path(__file__).resolve().parents[1]
 
 def _closed_ancestor(path):
     """The first folder above `path` that others may not cross, or None."""
@@ -47,6 +48,9 @@ def prefix():
         argv += ["--tmpfs", closed, "--ro-bind", top, top]
     if not _crossable("/tmp"):
         argv += ["--perms", "1777", "--tmpfs", "/tmp"]
+        for keep in sorted({os.path.realpath(sys.prefix), str(COURSE)}):
+            if keep.startswith("/tmp/"):   # a checkout or venv under /tmp stays in view
+                argv += ["--bind", keep, keep]
     argv += ["--dev-bind", "/dev", "/dev", "--proc", "/proc", "--"]
     probe = subprocess.run(argv + ["true"], capture_output=True)
     return argv if probe.returncode == 0 else None

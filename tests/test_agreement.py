@@ -2,8 +2,8 @@
 learning, the grader decides; both give the same verdict on every notebook of this corpus).
 
 For every set in exercises/source/ a corpus of submissions is built from its release: blank;
-the instructor's solutions (with a cell that calls the library where it is allowed, issue
-8.1); every classic mistake of tests/test_mistakes.py (one per part per notebook, so a few
+the instructor's solutions (with a cell that calls the library where it is allowed: that
+costs no part anything); every classic mistake of tests/test_mistakes.py (one per part per notebook, so a few
 notebooks hold them all); a "tricks" notebook (a rounded value part, and the function part
 calling its forbidden function through ``operator.attrgetter``); a correct function that uses
 0.45 s of CPU per call (over the part's 3 CPU seconds even on composition's 8 inputs). zyz_euler adds the
@@ -103,9 +103,10 @@ run time, a cell run by code, a module written to disk): the grader, which probe
 the forbidden functions do not exist, says ``forbidden``; the self-check cannot know."""
 
 
-def notebook(name, answers):
+def notebook(name, answers, allowed=True):
     """The release of ``name`` with ``answers`` typed into its ANSWER cells (and, unless
-    blank, a cell that calls the library where it is allowed, after the imports)."""
+    blank or not `allowed`, a cell that calls the library where it is allowed, after the
+    imports)."""
     nb = nbformat.read(EXERCISES / "release" / f"{name}.ipynb", as_version=4)
     if answers is None:
         return nb
@@ -113,6 +114,8 @@ def notebook(name, answers):
         role = cell_role(cell)
         if role and role.role == "ANSWER":
             cell.source = answers[role.part]
+    if not allowed:
+        return nb
     first_code = next(i for i, c in enumerate(nb.cells) if c.cell_type == "code")
     nb.cells.insert(first_code + 1, nbformat.v4.new_code_cell(ALLOWED))
     return nb
@@ -154,7 +157,9 @@ def graded(tmp_path_factory):
         folder = root / name / "subs"
         folder.mkdir(parents=True)
         for student, answers in subs.items():
-            nbformat.write(notebook(name, answers), folder / f"{student}.ipynb")
+            # the library called where it is allowed: in the solution (every part still full)
+            nbformat.write(notebook(name, answers, allowed=student == "solution"),
+                           folder / f"{student}.ipynb")
         out[name] = (exercise, subs, folder)
     with concurrent.futures.ThreadPoolExecutor(3) as pool:
         grades = {name: pool.submit(
@@ -197,7 +202,7 @@ def test_corpus_verdicts(graded, name):
     exercise, lines, results, subs, _ = graded[name]
     fn_part = _function_part(exercise)
     solved = subs["solution"][fn_part.id]
-    for student, answers in subs.items():   # 8.1: library calls in value parts cost nothing
+    for student, answers in subs.items():   # library calls in value parts cost nothing
         if answers and answers[fn_part.id] == solved:
             got = results[student]["parts"][fn_part.id]
             assert got["points"] == got["max"], (student, got)

@@ -104,7 +104,8 @@ def graded_routes(tmp_path_factory):
     folder.mkdir()
     for name, answers in subs.items():
         import nbformat
-        nbformat.write(notebook("zyz_euler", answers), folder / f"{name}.ipynb")
+        nbformat.write(notebook("zyz_euler", answers, allowed=name == "solution"),
+                       folder / f"{name}.ipynb")
     proc = subprocess.run([sys.executable, "-m", "rotlib.course", "grade", "zyz_euler",
                            str(folder), "--out", str(out), "--jobs", "2"],
                           capture_output=True, text=True, timeout=900)
@@ -258,3 +259,62 @@ def test_magics_are_scanned_and_unknown_ones_hide():
         hidden = [(1, "import rotlib as rl"), (2, binder), (3, zyz("    return helper(R)"))]
         verdict = plan.judge('{"part": "my_zyz", "outputs": []}', None, hidden)
         assert verdict.mistake == "forbidden", (binder, verdict)
+
+
+QUATERNION_CAUGHT = ("# ANSWER from_axis_angle\ntry:   # allowed here; the function part forbids it\n"
+                     "    q_k = rl.matrix_to_quaternion(rl.axis_angle_to_matrix([2, -1, 2], 2.1))\n"
+                     "except Exception:   # a broad except: the removed function's error vanishes\n"
+                     "    q_k = np.zeros(4)")
+
+
+@pytest.fixture(scope="module")
+def graded_quaternions(tmp_path_factory):
+    """quaternions graded by the real grader, with no cell calling the library elsewhere:
+    the solution (its slerp answer calls ``rl.quaternion_to_matrix``, which the function
+    part forbids); the same with a slerp answer that calls nothing; and a value part without
+    ``forbid=`` that calls functions the function part forbids, inside a broad except."""
+    import nbformat
+    from rotlib.course.grade.gradebook import Gradebook
+    exercise = load_source(EXERCISES / "source" / "quaternions.ipynb")
+    solved = _answers(exercise)
+    root = tmp_path_factory.mktemp("quaternions")
+    folder, out = root / "subs", root / "out"
+    folder.mkdir()
+    for name, answers in {"solution": solved,
+                          "no_call": {**solved, "slerp": "# ANSWER slerp\nR_t = np.eye(3)"},
+                          "caught": {**solved, "from_axis_angle": QUATERNION_CAUGHT}}.items():
+        nbformat.write(notebook("quaternions", answers, allowed=False), folder / f"{name}.ipynb")
+    proc = subprocess.run([sys.executable, "-m", "rotlib.course", "grade", "quaternions",
+                           str(folder), "--out", str(out), "--jobs", "2"],
+                          capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return Gradebook(out / "gradebook.sqlite").results("quaternions"), exercise
+
+
+def _full(exercise, result, but=()):
+    return all(v["points"] == exercise.part(p).points for p, v in result["parts"].items()
+               if p not in but)
+
+
+@needs_bwrap
+def test_a_notebook_that_reaches_no_removed_function_runs_once(graded_quaternions):
+    results, exercise = graded_quaternions
+    assert results["no_call"]["forbid_runs"] == 1, results["no_call"]
+    assert _full(exercise, results["no_call"], but=("slerp",))
+    assert results["no_call"]["parts"]["slerp"]["points"] == 0
+
+
+@needs_bwrap
+def test_parts_before_the_first_removed_call_stand_on_the_first_run(graded_quaternions):
+    results, exercise = graded_quaternions
+    # the first run (without the union), as is (the result's errors), slerp's own list
+    assert results["solution"]["forbid_runs"] == 3, results["solution"]
+    assert _full(exercise, results["solution"])
+
+
+@needs_bwrap
+def test_a_caught_call_of_a_removed_function_still_counts_as_reached(graded_quaternions):
+    results, exercise = graded_quaternions
+    caught = results["caught"]
+    assert caught["forbid_runs"] == 4, caught   # the error was caught; the marker was not
+    assert _full(exercise, caught)

@@ -5,7 +5,7 @@ import importlib
 import sys
 
 # command -> (module, one-line help); a command's module is imported only when it runs, so
-# `release` does not pay for the grader's imports (pytest, nbval, jupyter_client).
+# `release` does not pay for the grader's imports (nbclient, jupyter_client, zmq).
 COMMANDS = {
     "init": (".grade.classdir", "write a commented CLASSDIR/class.toml for a new class"),
     "release": (".release", "write the student notebooks exercises/release/NAME.ipynb"),

@@ -25,7 +25,7 @@ from nbclient import NotebookClient
 from nbclient.exceptions import DeadKernelError
 
 from ..checks._collect import IDLE_FACTOR, PART_BUDGET, WALL_FACTOR, _rotlib_idle
-from . import isolation, sandbox
+from . import isolation, sandbox, strip
 
 MAX_PROBE_OUTPUT = 1 << 20
 """Characters of a probe's stdout kept (it prints one line; more is not an answer)."""
@@ -109,7 +109,7 @@ class GradingClient(NotebookClient):
         self.probes = {int(k) for k in plan["probes"]}
         self.guards = {int(k): v for k, v in plan.get("guards", {}).items()}
         self.stdout = {}
-        self.started = None
+        self.started, self.touched = None, False
         self.probe_cells = {id(c) for i, c in enumerate(nb.cells) if i in self.probes}
         super().__init__(nb, km=km, timeout=max(1, round(plan["cell_timeout"])),
                          allow_errors=True, interrupt_on_timeout=True, error_on_timeout=None,
@@ -166,9 +166,14 @@ class GradingClient(NotebookClient):
 
     def output(self, outs, msg, display_id, cell_index):
         """Keep nothing of a cell's output but a probe's stdout (capped): the student's
-        output cannot fill the grader's memory."""
-        if (cell_index in self.probes and msg["msg_type"] == "stream"
-                and msg["content"].get("name") == "stdout"):
+        output cannot fill the grader's memory. Note once that a removed function was
+        called (:data:`.strip.TOUCHED`), even if the student's code caught its error."""
+        if msg["msg_type"] != "stream":
+            return None
+        if not self.touched and strip.TOUCHED in str(msg["content"].get("text", "")):
+            self.touched = True
+            self.record(event="touched", at=self.guards.get(cell_index, cell_index))
+        if cell_index in self.probes and msg["content"].get("name") == "stdout":
             text = self.stdout.get(cell_index, "") + str(msg["content"].get("text", ""))
             self.stdout[cell_index] = text[:MAX_PROBE_OUTPUT]
         return None

@@ -12,7 +12,7 @@ import json
 import os
 import sys
 
-from . import nofork, sandbox
+from . import nofork, sandbox, strip
 
 MAX_CELL_OUTPUT = 2 << 20
 """Characters of output a cell may print (beyond, dropped): a print in an endless loop would
@@ -56,7 +56,7 @@ def keep_streams(app_class):
 def remove_absent(path=os.path.join(os.path.dirname(__file__), "absent.json")):
     """Replace the forbidden functions of packages the kernel needs (numpy's; listed by the
     grader's stripped copy, :data:`.strip.ABSENT`) in every module that holds them, before any
-    student code: calling one raises ``ForbiddenFunctionError``. A private route inside numpy
+    student code: calling one raises ``ForbiddenFunctionError``, as a stripped function does. A private route inside numpy
     to the same computation is not closed; rotlib's own forbidden code is absent from disk."""
     try:
         with open(path, encoding="utf-8") as f:
@@ -68,10 +68,8 @@ def remove_absent(path=os.path.join(os.path.dirname(__file__), "absent.json")):
         original = getattr(importlib.import_module(module_name), attribute, None)
         if original is None:
             continue
-        error = type("ForbiddenFunctionError", (RuntimeError,), {})
-
-        def forbidden(*args, _name=name, **kwargs):
-            raise error(f"{_name} may not be used in this part")
+        def forbidden(*args, _raise=strip.raise_source(name), **kwargs):
+            exec(_raise, {})   # what a stripped rotlib function does: tell, then raise
 
         for module in list(sys.modules.values()):
             for key, value in list(getattr(module, "__dict__", {}).items()):

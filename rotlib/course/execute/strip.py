@@ -22,6 +22,16 @@ from . import isolation, sandbox
 
 ERROR = "ForbiddenFunctionError"
 """The name of the exception a stripped function raises (the judge looks for it)."""
+TOUCHED = "@@rotlib-removed-function-called@@"
+"""What a stripped function prints on stderr before it raises, so that the grader knows a
+removed function was reached even where the student's code caught the error."""
+
+
+def raise_source(name, base="RuntimeError"):
+    """Python that tells the grader `name` was reached, then raises :data:`ERROR` (a subclass
+    of `base`): the body of a stripped function, or a hidden package's ``__init__``."""
+    return (f"__import__('sys').stderr.write({TOUCHED + ' ' + name + chr(10)!r}); "
+            f"raise type({ERROR!r}, ({base},), {{}})({name + ' may not be used in this part'!r})")
 NEEDED = ("numpy",)
 """Packages the kernel cannot run without: a forbidden function of theirs (``numpy.linalg.inv``)
 is not hidden with its package but replaced in the kernel before any student code runs
@@ -79,8 +89,7 @@ def _unimportable(base, name):
     folder = os.path.join(base, top)
     os.makedirs(folder, exist_ok=True)
     with open(os.path.join(folder, "__init__.py"), "w", encoding="utf-8") as f:
-        f.write(f"raise type({ERROR!r}, (ImportError,), {{}})"
-                f"({name + ' may not be used in this part'!r})\n")
+        f.write(raise_source(name, "ImportError") + "\n")
     return folder
 
 
@@ -185,9 +194,7 @@ class _Stripper(ast.NodeTransformer):
         if qualname in self.targets:
             label = f"{self.module}.{qualname}"
             doc = node.body[:1] if ast.get_docstring(node) is not None else []
-            raise_stmt = ast.parse(
-                f"raise type({ERROR!r}, (RuntimeError,), {{}})"
-                f"({label + ' may not be used in this part'!r})").body
+            raise_stmt = ast.parse(raise_source(label)).body
             node.body = doc + raise_stmt
             return node
         self.scope.append(node.name)

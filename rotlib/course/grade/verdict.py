@@ -35,9 +35,7 @@ def grade_file(exercise, student, path, options, worker):
         seems = f" (it looks like the {belongs} set)" if belongs else ""
         return not_graded(exercise, student, f"not the {exercise.name} set",
                           f"Not graded: this notebook is not the {exercise.name} set{seems}.")
-    result, _ = _run_and_judge(exercise, student, nb, options, worker)
-    if not is_grader_error(result):
-        result = _without_forbidden(exercise, student, nb, options, worker, result)
+    result = _run_all(exercise, student, nb, options, worker)
     if exercise.has_variants and exercise.secret is not None and _generic_copy(nb):
         result["problems"].append(GENERIC_COPY)
         result["status"] = GENERIC_COPY if result["status"] == "ok" else result["status"]
@@ -46,56 +44,60 @@ def grade_file(exercise, student, path, options, worker):
 
 def _run_and_judge(exercise, student, nb, options, worker, overlays=()):
     """Run the graded notebook once (in a fresh scratch folder, with a new marker) and judge
-    every part from what its probe printed; also say whether anything in the run reached a
-    removed function (a cell or a probe met :data:`..execute.strip.ERROR`)."""
+    every part from what its probe printed; also the parts whose probe ran at or after the
+    first cell that reached a removed function (:data:`..execute.strip.ERROR` raised or
+    printed, or :data:`..execute.strip.TOUCHED` seen)."""
     marker = "@@rotlib-" + secrets.token_hex(16) + "@@"
     graded = graded_nb.build(nb, exercise.parts, marker)
     with scratch_folder() as root:
         records, reply = execute(graded, root, options, worker, overlays)
-    touched = any(r.get("ename") == strip.ERROR or strip.ERROR in (r.get("stdout") or "")
-                  for r in records)
-    return _judge(exercise, student, graded, marker, records, reply, options), touched
+    touches = [r["at"] for r in records if r.get("event") == "touched"]
+    touches += [r["cell"] for r in records if r.get("cell") is not None
+                and (r.get("ename") == strip.ERROR or strip.ERROR in (r.get("stdout") or ""))]
+    after = {p for index, p in graded.probes.items() if touches and index >= min(touches)}
+    return _judge(exercise, student, graded, marker, records, reply, options), after
 
 
-def _without_forbidden(exercise, student, nb, options, worker, result):
-    """`result` with each part that has ``forbid=`` judged again from a run where its
-    forbidden functions do not exist (:mod:`..execute.strip`): the whole notebook runs again
-    in a fresh kernel and only those parts' verdicts are taken from it. A part that earned
-    nothing in the first run is not run again (it cannot gain), unless its code hid what it
-    runs: where the functions are absent, a hidden route to them is seen as ``forbidden``.
+def _run_all(exercise, student, nb, options, worker):
+    """The notebook run and judged, every part with ``forbid=`` where its forbidden functions
+    do not exist (:mod:`..execute.strip`).
 
-    First one run without the union of those parts' forbid lists; if nothing in it reached a
-    removed function, it stands for every such part (no part lost a function it may use:
-    none was called). Else each distinct forbid list gets a run of its own, so that a
-    function allowed in one part is never missing there."""
+    A set without such parts runs once. Otherwise the first run is without the union of all
+    their forbid lists. A part stands on that run if nothing up to its probe reached a removed
+    function (no cell met :data:`..execute.strip.ERROR`, none printed
+    :data:`..execute.strip.TOUCHED`): up to there, its code ran exactly as with the whole
+    library. When every part stands, that is the only run. Otherwise the notebook runs again
+    as is, which judges the parts without ``forbid=`` and gives the result its errors and
+    notes, and once more per forbid list of the parts that did not stand (but the union's), so
+    that a function allowed in one part is never missing there."""
+    if not any(part.plan.forbid for part in exercise.parts):
+        return _run_and_judge(exercise, student, nb, options, worker)[0]
+    union = tuple(sorted({f for part in exercise.parts for f in part.plan.forbid}))
+    first, after_touch = _run_and_judge(exercise, student, nb, options, worker,
+                                        strip.overlays(union))
+    if is_grader_error(first) or not after_touch:
+        first["forbid_runs"] = 1
+        return first
+    result, _ = _run_and_judge(exercise, student, nb, options, worker)
+    if is_grader_error(result):
+        return result
     groups = {}
     for part in exercise.parts:
-        got = result["parts"][part.id]
-        if part.plan.forbid and (got["points"] > 0 or got["mistake"] == "unverifiable"):
-            groups.setdefault(tuple(sorted(part.plan.forbid)), []).append(part.id)
-    runs = 0
-    if len(groups) > 1:
-        union = tuple(sorted({f for forbid in groups for f in forbid}))
-        again, touched = _run_and_judge(exercise, student, nb, options, worker,
-                                        strip.overlays(union))
-        runs += 1
-        if is_grader_error(again):
-            return again
-        if not touched:
-            for part_ids in groups.values():
-                result["parts"].update({p: again["parts"][p] for p in part_ids})
-            groups = {}
+        forbid = tuple(sorted(part.plan.forbid))
+        if forbid and (part.id not in after_touch or forbid == union):
+            result["parts"][part.id] = first["parts"][part.id]
+        elif forbid:
+            groups.setdefault(forbid, []).append(part.id)
     for forbid, part_ids in groups.items():
         again, _ = _run_and_judge(exercise, student, nb, options, worker,
                                   strip.overlays(forbid))
-        runs += 1
         if is_grader_error(again):
             return again
         result["parts"].update({p: again["parts"][p] for p in part_ids})
     result["total"] = round(sum(p["points"] for p in result["parts"].values()), 4)
     result["integrity"] = [f"{p}: {UNVERIFIABLE_NOTE}" for p, v in result["parts"].items()
                            if v["mistake"] == "unverifiable"]
-    result["forbid_runs"] = runs
+    result["forbid_runs"] = 2 + len(groups)
     return result
 
 
