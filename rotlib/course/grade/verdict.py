@@ -44,9 +44,9 @@ def grade_file(exercise, student, path, options, worker):
 
 def _run_and_judge(exercise, student, nb, options, worker, overlays=()):
     """Run the graded notebook once (in a fresh scratch folder, with a new marker) and judge
-    every part from what its probe printed; also the parts whose probe ran at or after the
-    first cell that reached a removed function (:data:`..execute.strip.ERROR` raised or
-    printed, or :data:`..execute.strip.TOUCHED` seen)."""
+    every part from what its probe printed; also, if a cell reached a removed function
+    (:data:`..execute.strip.ERROR` raised or printed, or :data:`..execute.strip.TOUCHED`
+    seen), the parts whose probe ran at or after the first such cell (None if none did)."""
     marker = "@@rotlib-" + secrets.token_hex(16) + "@@"
     graded = graded_nb.build(nb, exercise.parts, marker)
     with scratch_folder() as root:
@@ -54,7 +54,8 @@ def _run_and_judge(exercise, student, nb, options, worker, overlays=()):
     touches = [r["at"] for r in records if r.get("event") == "touched"]
     touches += [r["cell"] for r in records if r.get("cell") is not None
                 and (r.get("ename") == strip.ERROR or strip.ERROR in (r.get("stdout") or ""))]
-    after = {p for index, p in graded.probes.items() if touches and index >= min(touches)}
+    after = {p for index, p in graded.probes.items() if index >= min(touches)} if touches \
+        else None
     return _judge(exercise, student, graded, marker, records, reply, options), after
 
 
@@ -66,7 +67,7 @@ def _run_all(exercise, student, nb, options, worker):
     their forbid lists. A part stands on that run if nothing up to its probe reached a removed
     function (no cell met :data:`..execute.strip.ERROR`, none printed
     :data:`..execute.strip.TOUCHED`): up to there, its code ran exactly as with the whole
-    library. When every part stands, that is the only run. Otherwise the notebook runs again
+    library. When no cell reached one, that is the only run. Otherwise the notebook runs again
     as is, which judges the parts without ``forbid=`` and gives the result its errors and
     notes, and once more per forbid list of the parts that did not stand (but the union's), so
     that a function allowed in one part is never missing there."""
@@ -75,7 +76,7 @@ def _run_all(exercise, student, nb, options, worker):
     union = tuple(sorted({f for part in exercise.parts for f in part.plan.forbid}))
     first, after_touch = _run_and_judge(exercise, student, nb, options, worker,
                                         strip.overlays(union))
-    if is_grader_error(first) or not after_touch:
+    if is_grader_error(first) or after_touch is None:
         first["forbid_runs"] = 1
         return first
     result, _ = _run_and_judge(exercise, student, nb, options, worker)
