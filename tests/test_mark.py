@@ -114,3 +114,11 @@ def test_a_mark_out_of_range_is_refused(marking):
     from rotlib.course.grade.options import UsageError
     with pytest.raises(UsageError, match="outside 0 to 3"):
         marking.save("why", ["ana"], 4.0, "")
+
+
+def test_points_are_read_as_a_teacher_types_them():
+    from rotlib.course.grade.manual import parse_points
+    assert parse_points("1,5") == parse_points(" 1.5 ") == 1.5   # the page and the CSV alike
+    assert parse_points("") is None
+    with pytest.raises(ValueError, match=r"'1\.5\.2' is not a number"):
+        parse_points("1.5.2")

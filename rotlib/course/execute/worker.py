@@ -122,8 +122,11 @@ def _stop(signum, frame):
 
 def serve():
     """Worker main loop: warm imports, then one job per stdin line, one reply per job."""
-    from . import notebook  # noqa: F401 -- first: it makes nbformat's import cheap
+    # nbformat's jsonschema compiles an IRI grammar on import (2 s of CPU) for a format the
+    # notebook schema never uses (as in grade/graded.py): leave that optional module out
+    sys.modules.setdefault("rfc3987_syntax", None)
     from . import client  # noqa: F401 -- nbclient, jupyter_client, zmq: inherited by each fork
+    from ..checks import scope  # noqa: F401 -- the translation jobs' parser, likewise
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the grader's to handle
     sandbox.become_subreaper()
     signal.signal(signal.SIGTERM, _stop)

@@ -86,7 +86,7 @@ def _released_for(exercise, path):
     if not (exercise.has_variants and exercise.secret is not None):
         return None
     from ..author.variants import released_for
-    from ..execute.notebook import MAX_SUBMISSION
+    from .graded import MAX_SUBMISSION
     try:
         if Path(path).stat().st_size > MAX_SUBMISSION:
             return None

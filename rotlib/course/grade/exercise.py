@@ -11,7 +11,7 @@ from pathlib import Path
 
 from ..author import variants
 from ..author.written import written_parts
-from ..execute.notebook import Part
+from .graded import Part
 from .options import UsageError
 
 

@@ -31,6 +31,17 @@ ENCODINGS = ("utf-8-sig", "cp1252")
 """What a spreadsheet saves a CSV as: UTF-8 (Excel adds a byte-order mark), or cp1252."""
 
 
+def parse_points(text):
+    """Points as a teacher types them: ``1.5`` or ``1,5`` (a decimal comma); None if blank."""
+    text = str(text).strip()
+    if not text:
+        return None
+    try:
+        return float(text.replace(",", "."))
+    except ValueError:
+        raise ValueError(f"points {text!r} is not a number (e.g. 1.5 or 1,5)") from None
+
+
 def decode_csv(path):
     """The text of the CSV at `path`, in the first of :data:`ENCODINGS` that reads it."""
     try:
@@ -61,10 +72,9 @@ def read_manual(path):
     for line, row in enumerate(reader, start=2):
         row = {k: (v or "").strip() for k, v in row.items() if k}
         try:
-            points = float(row["points"].replace(",", ".")) if row["points"] else None
-        except ValueError:
-            raise UsageError(f"{path}, line {line}: points {row['points']!r} "
-                             "is not a number") from None
+            points = parse_points(row["points"])
+        except ValueError as exc:
+            raise UsageError(f"{path}, line {line}: {exc}") from None
         rows[(row["student"], row["part"])] = (row["answer"], points, row["comment"])
     return rows
 

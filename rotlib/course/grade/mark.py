@@ -29,7 +29,7 @@ from urllib.parse import parse_qs, urlparse
 
 from . import classdir
 from .gradebook import Gradebook
-from .manual import current_marks, same_answer
+from .manual import current_marks, parse_points, same_answer
 from .options import UsageError
 from .outputs import OutputOptions, finish
 
@@ -157,7 +157,7 @@ def make_handler(marking, token):
                 if size > MAX_BODY:
                     raise ValueError("too large")
                 data = json.loads(self.rfile.read(size))
-                points = None if data.get("points") in (None, "") else float(data["points"])
+                points = parse_points(data.get("points") or "")
                 marking.save(str(data["part"]), [str(s) for s in data["students"]], points,
                              str(data.get("comment") or ""))
             except (ValueError, KeyError, TypeError, UsageError) as exc:

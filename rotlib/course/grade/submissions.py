@@ -35,7 +35,7 @@ from datetime import datetime, timezone
 from pathlib import Path, PurePosixPath
 
 from .. import tables
-from ..execute.notebook import MAX_SUBMISSION
+from .graded import MAX_SUBMISSION
 from .options import UsageError
 
 SYMLINK = "symlink: not graded"

@@ -9,10 +9,10 @@ from pathlib import Path
 from ..author.written import collect_answers
 from ..checks._core import raised_name
 from ..checks.verify import UNVERIFIABLE_NOTE
-from ..execute import notebook as graded_nb
 from ..execute import strip
 from ..execute.run import execute
 from ..execute.sandbox import scratch_folder
+from . import graded as graded_nb
 from .exercise import set_of
 
 GRADER_ERROR = "grader error"

@@ -10,7 +10,7 @@ from statistics import mean
 
 MISTAKE_LABELS = {
     "not_answered": "not answered",
-    "not_evaluated": "answer cell raised an error",
+    "not_evaluated": "answer not evaluated (its cell or an earlier one failed or stopped)",
     "wrong_shape": "answer of the wrong shape",
     "not_finite": "NaN or infinity in the answer",
     "not_a_rotation": "not a rotation matrix",

@@ -1,4 +1,5 @@
-"""The graded notebook: a student's code, in the student's order, with the grader's probes.
+"""The graded notebook: a student's code, in the student's order, with the grader's probes
+(run by :mod:`..execute.run`).
 
 :func:`read_submission` turns a submitted file into a notebook or says in a few words why it
 cannot be graded. :func:`build` then keeps every code cell the student wrote (answer cells and
