@@ -267,12 +267,17 @@ QUATERNION_CAUGHT = ("# ANSWER from_axis_angle\ntry:   # allowed here; the funct
                      "    q_k = np.zeros(4)")
 
 
+QUATERNION_CAPTURED = ("%%capture\n"   # a cell of the student's own, before the answer
+                       "q_mine = rl.matrix_to_quaternion(rl.axis_angle_to_matrix([2, -1, 2], 2.1))")
+
+
 @pytest.fixture(scope="module")
 def graded_quaternions(tmp_path_factory):
     """quaternions graded by the real grader, with no cell calling the library elsewhere:
     the solution (its slerp answer calls ``rl.quaternion_to_matrix``, which the function
     part forbids); the same with a slerp answer that calls nothing; and a value part without
-    ``forbid=`` that calls functions the function part forbids, inside a broad except."""
+    ``forbid=`` that calls functions the function part forbids, inside a broad except, or in
+    a ``%%capture`` cell (which hides the error and the cell's output from the grader)."""
     import nbformat
     from rotlib.course.grade.gradebook import Gradebook
     exercise = load_source(EXERCISES / "source" / "quaternions.ipynb")
@@ -282,8 +287,14 @@ def graded_quaternions(tmp_path_factory):
     folder.mkdir()
     for name, answers in {"solution": solved,
                           "no_call": {**solved, "slerp": "# ANSWER slerp\nR_t = np.eye(3)"},
-                          "caught": {**solved, "from_axis_angle": QUATERNION_CAUGHT}}.items():
-        nbformat.write(notebook("quaternions", answers, allowed=False), folder / f"{name}.ipynb")
+                          "caught": {**solved, "from_axis_angle": QUATERNION_CAUGHT},
+                          "captured": {**solved, "from_axis_angle":
+                                       "# ANSWER from_axis_angle\nq_k = q_mine"}}.items():
+        nb = notebook("quaternions", answers, allowed=False)
+        if name == "captured":
+            at = next(i for i, c in enumerate(nb.cells) if c.source == answers["from_axis_angle"])
+            nb.cells.insert(at, nbformat.v4.new_code_cell(QUATERNION_CAPTURED))
+        nbformat.write(nb, folder / f"{name}.ipynb")
     proc = subprocess.run([sys.executable, "-m", "rotlib.course", "grade", "quaternions",
                            str(folder), "--out", str(out), "--jobs", "2"],
                           capture_output=True, text=True, timeout=900)
@@ -318,3 +329,11 @@ def test_a_caught_call_of_a_removed_function_still_counts_as_reached(graded_quat
     caught = results["caught"]
     assert caught["forbid_runs"] == 4, caught   # the error was caught; the marker was not
     assert _full(exercise, caught)
+
+
+@needs_bwrap
+def test_a_call_hidden_by_capture_still_counts_as_reached(graded_quaternions):
+    results, exercise = graded_quaternions
+    captured = results["captured"]   # seen on the kernel's own stderr, place unknown: all again
+    assert captured["forbid_runs"] == 4, captured
+    assert _full(exercise, captured)

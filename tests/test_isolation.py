@@ -108,6 +108,16 @@ FORKS = report([
     ("subprocess", "import subprocess\nsubprocess.run(['true'])"),
     ("multiprocessing", "import multiprocessing\nmultiprocessing.Process(target=len, "
                         "args=((),)).start()"),
+    *[(name, "import ctypes, platform\nlib = ctypes.CDLL(None, use_errno=True)\n"
+             f"n = {numbers}[platform.machine()]\nassert lib.syscall(n, {args}) >= 0")
+      for name, numbers, args in [
+          # the session keyring the kernel inherits (the teacher's): keyctl(GET_KEYRING_ID)
+          ("keyctl", {"x86_64": 250, "aarch64": 219}, "ctypes.c_long(0), ctypes.c_long(-3), 0"),
+          # a value left in the uid's keyring for a later run (add_key to the user keyring)
+          ("add_key", {"x86_64": 248, "aarch64": 217},
+           "b'user', b'rotlib', b'x', ctypes.c_size_t(1), ctypes.c_long(-4)"),
+          ("io_uring", {"x86_64": 425, "aarch64": 425},
+           "ctypes.c_uint(4), ctypes.create_string_buffer(120)")]],
 ])
 
 SCRATCH_TRAPS = report([
@@ -328,7 +338,9 @@ def test_the_kernel_is_a_new_python_with_nothing_of_the_grader(graded):
 @bwrap_only
 def test_the_kernel_starts_no_process(graded):
     """A child's CPU can escape the budgets (nobody waits for it): the kernel may start
-    threads (the watchdog, the attack's own) but no process, and says so on its first line."""
+    threads (the watchdog, the attack's own) but no process, and says so on its first line;
+    it reaches no keyring (one outlives the kernel: a channel to its next run) and no
+    io_uring."""
     assert status(graded, "forks") == "Got_none in cell 3"
     assert total(graded, "forks") == 5
     assert "new processes refused (seccomp)" in graded["proc"].stderr

@@ -53,6 +53,7 @@ class SandboxKernelManager(AsyncKernelManager):
                          connection_file=plan["connection_file"], **kwargs)
         self.plan = plan
         self.stderr_tail = bytearray()
+        self.touches = 0   # removed functions' lines seen on the kernel's own stderr
         self._spec = KernelSpec(argv=[], display_name="rotlib grader", language="python",
                                 interrupt_mode="message", env={})
 
@@ -83,8 +84,9 @@ class SandboxKernelManager(AsyncKernelManager):
                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                   cwd=plan["kernel_dir"] if plan["isolation"] != "bwrap" else None)
         await super()._async_launch_kernel(kernel_cmd, **kw)
-        threading.Thread(target=self._read_stderr, args=(self.provisioner.process.stderr,),
-                         daemon=True).start()
+        self.reader = threading.Thread(target=self._read_stderr, daemon=True,
+                                       args=(self.provisioner.process.stderr,))
+        self.reader.start()
         if plan["isolation"] == "bwrap":
             root = isolation.sandbox_root(self.provisioner.pid)
             if root is None:
@@ -93,10 +95,14 @@ class SandboxKernelManager(AsyncKernelManager):
 
     def _read_stderr(self, pipe):
         """Keep the last :data:`MAX_KERNEL_ERROR` bytes of the kernel's stderr (read so that
-        the kernel never blocks on it)."""
+        the kernel never blocks on it), and count the removed functions' lines in it."""
+        mark, carry = strip.TOUCHED.encode(), b""
         try:
             for chunk in iter(lambda: pipe.read1(1 << 16), b""):
                 self.stderr_tail = (self.stderr_tail + chunk)[-MAX_KERNEL_ERROR:]
+                seen = carry + chunk
+                self.touches += seen.count(mark)
+                carry = seen[-(len(mark) - 1):]   # a line cut between two reads
         except (OSError, ValueError):
             pass
 
@@ -109,7 +115,7 @@ class GradingClient(NotebookClient):
         self.probes = {int(k) for k in plan["probes"]}
         self.guards = {int(k): v for k, v in plan.get("guards", {}).items()}
         self.stdout = {}
-        self.started, self.touched = None, False
+        self.started, self.touches = None, 0
         self.probe_cells = {id(c) for i, c in enumerate(nb.cells) if i in self.probes}
         super().__init__(nb, km=km, timeout=max(1, round(plan["cell_timeout"])),
                          allow_errors=True, interrupt_on_timeout=True, error_on_timeout=None,
@@ -170,9 +176,10 @@ class GradingClient(NotebookClient):
         called (:data:`.strip.TOUCHED`), even if the student's code caught its error."""
         if msg["msg_type"] != "stream":
             return None
-        if not self.touched and strip.TOUCHED in str(msg["content"].get("text", "")):
-            self.touched = True
+        seen = str(msg["content"].get("text", "")).count(strip.TOUCHED)
+        if seen and not self.touches:
             self.record(event="touched", at=self.guards.get(cell_index, cell_index))
+        self.touches += seen
         if cell_index in self.probes and msg["content"].get("name") == "stdout":
             text = self.stdout.get(cell_index, "") + str(msg["content"].get("text", ""))
             self.stdout[cell_index] = text[:MAX_PROBE_OUTPUT]
@@ -250,6 +257,10 @@ def run_plan(plan):
         record(event="client error", error=plain(type(exc).__name__))
     pid = km.provisioner.pid if km.provisioner is not None else None
     cpu = sandbox.tree_cpu_seconds(pid) if pid else 0
+    if getattr(km, "reader", None) is not None:
+        km.reader.join(timeout=2)   # the kernel is gone: its stderr is read to the end
+    if km.touches > client.touches:   # a call whose cell output was captured: place unknown
+        record(event="touched", at=0)
     record(event="kernel cpu", cpu=round(cpu, 3),
            stderr=bytes(km.stderr_tail).decode("utf-8", errors="replace"))
 

@@ -98,6 +98,7 @@ def main(argv=None):
         nofork.load()   # before ipykernel's threads: they inherit the filter
     cap_cell_output()
     keep_streams(kernelapp.IPKernelApp)
+    os.environ[strip.TOUCH_FD] = str(os.dup(2))  # the grader's pipe, before ipykernel takes fd 2
     sys.argv = ["ipykernel_launcher"] + kernel_args
     kernelapp.launch_new_instance()
 

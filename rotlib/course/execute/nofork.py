@@ -7,6 +7,13 @@ process. So the kernel, before ipykernel starts, loads a filter that refuses ``f
 ``ENOSYS`` (its flags are out of a filter's reach; the C library then falls back to
 ``clone``). Threads still start.
 
+The same filter refuses the kernel keyrings (``add_key``, ``request_key``, ``keyctl``, as
+Docker's default profile does): a user keyring is shared by every process of a uid and
+outlives them, so a kernel could leave values there for its next run (the same student's
+forbid run, or a classmate on the same worker slot), and the session keyring the kernel
+inherits is the teacher's. And it refuses ``io_uring``, whose queued operations no per-call
+rule sees.
+
 The filter is built by libseccomp's own Python bindings (Debian's ``python3-seccomp``), not
 by tables of our own; they are loaded from the system's ``dist-packages`` when the course's
 environment does not have them, provided they were built for this Python's ABI. Without them
@@ -20,6 +27,9 @@ import importlib.util
 import sys
 
 CLONE_THREAD = 0x00010000
+REFUSED = ("add_key", "request_key", "keyctl", "io_uring_setup", "io_uring_enter",
+           "io_uring_register")
+"""System calls refused besides the new processes (see above)."""
 DIST_PACKAGES = ("/usr/lib/python3/dist-packages",)
 
 
@@ -59,6 +69,6 @@ def load():
     rules = seccomp.SyscallFilter(defaction=seccomp.ALLOW)
     rules.add_rule(refuse, "clone", seccomp.Arg(0, seccomp.MASKED_EQ, CLONE_THREAD, 0))
     rules.add_rule(seccomp.ERRNO(errno.ENOSYS), "clone3")
-    for call in ("fork", "vfork"):
+    for call in ("fork", "vfork") + REFUSED:
         rules.add_rule(refuse, call)
     rules.load()

@@ -23,14 +23,21 @@ from . import isolation, sandbox
 ERROR = "ForbiddenFunctionError"
 """The name of the exception a stripped function raises (the judge looks for it)."""
 TOUCHED = "@@rotlib-removed-function-called@@"
-"""What a stripped function prints on stderr before it raises, so that the grader knows a
-removed function was reached even where the student's code caught the error."""
+"""What a stripped function prints before it raises, so that the grader knows a removed
+function was reached even where the student's code caught the error: on ``sys.stderr`` (the
+cell's output, which says which cell) and on the kernel's own stderr, a copy of file
+descriptor 2 made before ipykernel starts (:data:`TOUCH_FD`), which no ``%%capture``,
+``redirect_stderr`` or output cap of the cell reaches."""
+TOUCH_FD = "ROTLIB_TOUCH_FD"
+"""The environment variable that holds that descriptor's number in the kernel."""
 
 
 def raise_source(name, base="RuntimeError"):
     """Python that tells the grader `name` was reached, then raises :data:`ERROR` (a subclass
     of `base`): the body of a stripped function, or a hidden package's ``__init__``."""
-    return (f"__import__('sys').stderr.write({TOUCHED + ' ' + name + chr(10)!r}); "
+    line = f"{TOUCHED} {name}\n"
+    return (f"import os as _o, sys as _s; _s.stderr.write({line!r}); "
+            f"_o.write(int(_o.environ.get({TOUCH_FD!r}, '2')), {line.encode()!r}); "
             f"raise type({ERROR!r}, ({base},), {{}})({name + ' may not be used in this part'!r})")
 NEEDED = ("numpy",)
 """Packages the kernel cannot run without: a forbidden function of theirs (``numpy.linalg.inv``)
