@@ -15,6 +15,7 @@ import asyncio
 import json
 import os
 import re
+import select
 import subprocess
 import threading
 import time
@@ -36,6 +37,8 @@ PROBE_SLACK = 2.0
 """CPU seconds a probe cell has beyond its part's budget (the harness, the answer's thunk)."""
 WATCH_INTERVAL = 0.25
 """Seconds between two looks at a running cell's CPU time."""
+READ_INTERVAL = 0.05
+"""Seconds between two looks at the kernel's stderr once it is quiet."""
 MAX_KERNEL_ERROR = 4096
 """Bytes of the kernel's stderr kept, to say why a kernel did not start."""
 
@@ -54,6 +57,7 @@ class SandboxKernelManager(AsyncKernelManager):
         self.plan = plan
         self.stderr_tail = bytearray()
         self.touches = 0   # removed functions' lines seen on the kernel's own stderr
+        self.stopping = threading.Event()
         self._spec = KernelSpec(argv=[], display_name="rotlib grader", language="python",
                                 interrupt_mode="message", env={})
 
@@ -95,16 +99,36 @@ class SandboxKernelManager(AsyncKernelManager):
 
     def _read_stderr(self, pipe):
         """Keep the last :data:`MAX_KERNEL_ERROR` bytes of the kernel's stderr (read so that
-        the kernel never blocks on it), and count the removed functions' lines in it."""
-        mark, carry = strip.TOUCHED.encode(), b""
+        the kernel never blocks on it), and count the removed functions' lines in it; after
+        :meth:`stop_reading`, return once nothing is left to read (the pipe may never reach
+        its end: the sandbox can outlive the run by a moment)."""
+        mark, carry, fd = strip.TOUCHED.encode(), b"", pipe.fileno()
         try:
-            for chunk in iter(lambda: pipe.read1(1 << 16), b""):
+            os.set_blocking(fd, False)
+            while True:
+                if not select.select([fd], [], [], READ_INTERVAL)[0]:
+                    if self.stopping.is_set():
+                        return
+                    continue
+                try:
+                    chunk = os.read(fd, 1 << 16)
+                except BlockingIOError:
+                    continue
+                if not chunk:
+                    return
                 self.stderr_tail = (self.stderr_tail + chunk)[-MAX_KERNEL_ERROR:]
                 seen = carry + chunk
                 self.touches += seen.count(mark)
                 carry = seen[-(len(mark) - 1):]   # a line cut between two reads
         except (OSError, ValueError):
             pass
+
+    def stop_reading(self):
+        """Wait until the kernel's stderr, as written so far, has been read and counted."""
+        reader = getattr(self, "reader", None)
+        if reader is not None:
+            self.stopping.set()
+            reader.join(timeout=2)
 
 
 class GradingClient(NotebookClient):
@@ -257,8 +281,7 @@ def run_plan(plan):
         record(event="client error", error=plain(type(exc).__name__))
     pid = km.provisioner.pid if km.provisioner is not None else None
     cpu = sandbox.tree_cpu_seconds(pid) if pid else 0
-    if getattr(km, "reader", None) is not None:
-        km.reader.join(timeout=2)   # the kernel is gone: its stderr is read to the end
+    km.stop_reading()
     if km.touches > client.touches:   # a call whose cell output was captured: place unknown
         record(event="touched", at=0)
     record(event="kernel cpu", cpu=round(cpu, 3),

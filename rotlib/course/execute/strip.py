@@ -5,13 +5,15 @@ forbidden functions do not exist (:func:`overlays`): rotlib is a copy made at gr
 which each forbidden function's body (every function of a forbidden module, all of rotlib
 for ``"rotlib"``; never the course's own checkers) is replaced by ``raise
 ForbiddenFunctionError``, bound read-only over the real package in the sandbox's mount
-namespace; a forbidden third-party package (``scipy``, ``transforms3d``) is an empty folder
-there, so it cannot be imported. The copy has no ``__pycache__`` and no compiled extension
-(rotlib's optional C loops: the Python ones run instead), and the real folder is hidden
+namespace; a forbidden third-party package (``scipy``, ``transforms3d``) is a folder whose
+import raises there. The copy has no compiled extension (rotlib's optional C loops: the
+Python ones run instead) and no bytecode but its own, compiled from the stripped sources
+when it is made; the real folder is hidden
 whole, so no alias, frame walk, code copy or library-internal route reaches the real code.
 """
 import ast
 import atexit
+import compileall
 import importlib.util
 import json
 import os
@@ -82,6 +84,9 @@ def _build(forbid):
             folder = _package_folder(name)
             if folder:
                 result.append((_unimportable(base, name), folder))
+    # the copy's own bytecode (of the stripped sources), so that each kernel does not compile
+    # rotlib again: its imports cost about half a CPU second more without it
+    compileall.compile_dir(copy, quiet=1, workers=1)
     for root, dirs, files in os.walk(base):  # readable by the kernel's own uid
         os.chmod(root, 0o755)
         for f in files:
