@@ -212,6 +212,15 @@ def angles(*values: Any, degrees: bool = False
         if degrees:
             return SCALAR, None, [math.radians(v) for v in values]
         return SCALAR, None, values
+    arrays = _angle_arrays(values)
+    _check_finite_angles(arrays)
+    if degrees:
+        arrays = [np.deg2rad(a) for a in arrays]
+    return VECTOR, arrays[0].shape, arrays
+
+
+def _angle_arrays(values: Sequence[Any]) -> Sequence[Array]:
+    """The angles as float64 arrays of their broadcast shape (not yet checked finite)."""
     arrays: Sequence[Array] = [real_array(v, "angles")[0] for v in values]
     if len({a.shape for a in arrays}) > 1:
         try:
@@ -219,14 +228,16 @@ def angles(*values: Any, degrees: bool = False
         except ValueError:
             shapes = ", ".join(str(a.shape) for a in arrays)
             raise ValueError(f"angle shapes do not broadcast together: {shapes}") from None
+    return arrays
+
+
+def _check_finite_angles(arrays: Sequence[Array]) -> None:
+    """ValueError naming the first non-finite angle of the first array that has one."""
     for a in arrays:
-        bad = ~np.isfinite(a)
-        if bad.any():
+        if not np.isfinite(a).all():
+            bad = ~np.isfinite(a)
             raise ValueError(f"angles must be finite, got {a[bad].flat[0]} "
                              f"({int(bad.sum())} non-finite of {a.size})")
-    if degrees:
-        arrays = [np.deg2rad(a) for a in arrays]
-    return VECTOR, arrays[0].shape, arrays
 
 
 #: Batches are processed in chunks of this many samples, so that every temporary stays in
@@ -243,14 +254,20 @@ def chunks(n: int) -> list[slice]:
 
 
 def matrix_from_angles(entries: Callable[..., Sequence[Real]], *values: ArrayLike,
-                       degrees: bool = False, given: tuple[float, ...] = ()) -> Array:
+                       degrees: bool = False, given: tuple[float, ...] = (),
+                       loop: Optional[Callable[..., int]] = None) -> Array:
     """Evaluate ``entries(m, *angles, *given)`` (nine row-major entries) into matrices
     S+(3, 3).
 
     The one path of every forward map: validates the angles (see :func:`angles`), then
     evaluates with ``math`` for scalars, or with numpy chunk by chunk for a batch.
-    ``given`` are further scalar arguments, validated by the caller (an axis).
+    ``given`` are further scalar arguments, validated by the caller (an axis). ``loop``,
+    where rotlib's C kernel was built, is its loop of the same ``entries`` (same operations,
+    same order, same bits): a batch is then one compiled call, which also checks that the
+    angles are finite (the error is then :func:`angles`' own).
     """
+    if loop is not None and not all(type(v) in SCALAR_TYPES for v in values):
+        return _compiled_angles(loop, values, degrees)
     m, shape, vals = angles(*values, degrees=degrees)
     if shape is None:
         return np.array(entries(m, *vals, *given), dtype=float).reshape(3, 3)
@@ -264,6 +281,29 @@ def matrix_from_angles(entries: Callable[..., Sequence[Real]], *values: ArrayLik
             for i, e in enumerate(entries(m, *(v[part] for v in flat), *given)):
                 chunk[:, i] = e
     return out.reshape(shape + (3, 3))
+
+
+def _compiled_angles(loop: Callable[..., int], values: Sequence[ArrayLike],
+                     degrees: bool) -> Array:
+    """:func:`matrix_from_angles` of a batch by the compiled ``loop(f, t, p, out)``."""
+    check_degrees(degrees)
+    arrays = _angle_arrays(values)
+    shape = arrays[0].shape
+    rad = [np.deg2rad(a) for a in arrays] if degrees else arrays   # finite stays finite
+    flat = [a.reshape(-1) for a in rad]
+    out = np.empty(shape + (3, 3))
+    rows = out.reshape(-1, 9)
+    if all(a.flags.c_contiguous for a in flat):
+        bad = loop(*flat, rows)                        # one call, the GIL released once
+    else:                                              # broadcast views: a chunk at a time
+        bad = -1
+        for part in chunks(len(rows)):
+            bad = loop(*(np.ascontiguousarray(a[part]) for a in flat), rows[part])
+            if bad >= 0:
+                break
+    if bad >= 0:
+        _check_finite_angles(arrays)                   # raises, naming the first one
+    return out
 
 
 def to_output_angles(values: Any, shape: Optional[tuple[int, ...]], degrees: bool) -> Array:

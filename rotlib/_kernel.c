@@ -9,6 +9,8 @@
  *     rotvec_rows(w, out)
  *     quaternion_rows(q, out)         -> -1, or the index of the first zero quaternion
  *     orthonormality(r, err, det)     (the check of every function taking a matrix)
+ *     euler_rows(kind, f, t, p, out)  -> -1, or the index of the first non-finite angle
+ *                                        (kind 0: ZYZ, rotlib.euler; 1: RPY, rotlib.rpy)
  *
  * Buffers are contiguous float64: k and w hold n 3-vectors, q n 4-vectors, theta n angles,
  * out n row-major 3x3 matrices. The GIL is released once per call.
@@ -89,6 +91,26 @@ quaternion_one(const double *q, double *r)
     double b = 2.0 / n2, a = w * b, c = a * w - 1.0;
     rotation_entries(x, y, z, a, b, c, r);
     return 1;
+}
+
+/* _zyz_entries (rotlib/euler.py) */
+static inline void
+zyz_one(double f, double t, double p, double *r)
+{
+    double cf = cos(f), sf = sin(f), ct = cos(t), st = sin(t), cp = cos(p), sp = sin(p);
+    r[0] = cf * ct * cp - sf * sp;  r[1] = -cf * ct * sp - sf * cp;  r[2] = cf * st;
+    r[3] = sf * ct * cp + cf * sp;  r[4] = -sf * ct * sp + cf * cp;  r[5] = sf * st;
+    r[6] = -st * cp;  r[7] = st * sp;  r[8] = ct;
+}
+
+/* _rpy_entries (rotlib/rpy.py) */
+static inline void
+rpy_one(double f, double t, double p, double *r)
+{
+    double cf = cos(f), sf = sin(f), ct = cos(t), st = sin(t), cp = cos(p), sp = sin(p);
+    r[0] = cf * ct;  r[1] = -sf * cp + cf * st * sp;  r[2] = sf * sp + cf * st * cp;
+    r[3] = sf * ct;  r[4] = cf * cp + sf * st * sp;  r[5] = -cf * sp + sf * st * cp;
+    r[6] = -st;  r[7] = ct * sp;  r[8] = ct * cp;
 }
 
 /* Buffers of m n doubles (n from the output's 9 n), or an error set. */
@@ -185,6 +207,42 @@ quaternion_rows(PyObject *self, PyObject *args)
     return PyLong_FromSsize_t(bad);
 }
 
+static PyObject *
+euler_rows(PyObject *self, PyObject *args)
+{
+    Py_buffer in[3], out;
+    static const int m[3] = {1, 1, 1};
+    Py_ssize_t n, i, bad = -1;
+    int kind;
+    if (!PyArg_ParseTuple(args, "iy*y*y*w*", &kind, &in[0], &in[1], &in[2], &out))
+        return NULL;
+    if (!sizes_ok(in, m, 3, &out, &n)) {
+        release(3, in, &out);
+        return NULL;
+    }
+    if (kind != 0 && kind != 1) {
+        release(3, in, &out);
+        PyErr_SetString(PyExc_ValueError, "rotlib._kernel.euler_rows: kind 0 (ZYZ) or 1 (RPY)");
+        return NULL;
+    }
+    const double *f = in[0].buf, *t = in[1].buf, *p = in[2].buf;
+    double *r = out.buf;
+    Py_BEGIN_ALLOW_THREADS
+    for (i = 0; i < n; i++) {
+        if (!(isfinite(f[i]) && isfinite(t[i]) && isfinite(p[i]))) {
+            bad = i;
+            break;
+        }
+        if (kind == 0)
+            zyz_one(f[i], t[i], p[i], r + 9 * i);
+        else
+            rpy_one(f[i], t[i], p[i], r + 9 * i);
+    }
+    Py_END_ALLOW_THREADS
+    release(3, in, &out);
+    return PyLong_FromSsize_t(bad);
+}
+
 static inline double
 max_nan(double a, double b)  /* numpy.maximum: NaN wins */
 {
@@ -244,6 +302,10 @@ static PyMethodDef methods[] = {
     {"orthonormality", orthonormality, METH_VARARGS,
      "orthonormality(r, err, det): max |R^T R - I| and det R of the matrices whose entries"
      " are the rows of r (9, n)."},
+    {"euler_rows", euler_rows, METH_VARARGS,
+     "euler_rows(kind, phi, theta, psi, out): R_ZYZ (kind 0) or R_RPY (kind 1) into out"
+     " (n, 9); -1, or the index of the first sample with a non-finite angle (out is then"
+     " partly written)."},
     {NULL, NULL, 0, NULL},
 };
 

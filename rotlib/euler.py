@@ -7,12 +7,19 @@ R_{z,φ} is removed, and θ and ψ are read from R_{z,-φ} R = R_{y,θ} R_{z,ψ}
 θ = Atan2(r33, ±hypot(r13, r23)), φ = Atan2(±r13, ±r23).
 """
 
+from functools import partial
 from typing import Sequence
 
 from ._backend import check_branch, check_degrees, matrix_from_angles, to_output_angles
 from .singularity import first_angle
+from . import _compiled as compiled
 from .so3 import DEFAULT_TOL, apply_to_rotations
 from ._typing import Array, ArrayLike, Namespace, Real
+
+
+#: the compiled loop of _zyz_entries (rotlib/_kernel.c), where built
+_LOOP = (None if compiled.euler_rows is None
+         else partial(compiled.euler_rows, 0))
 
 
 def _zyz_entries(m: Namespace, f: Real, t: Real, p: Real) -> tuple[Real, ...]:
@@ -46,7 +53,8 @@ def zyz_to_matrix(phi: ArrayLike, theta: ArrayLike, psi: ArrayLike,
     >>> np.allclose(R, rl.rotz(0.1) @ rl.roty(0.2) @ rl.rotz(0.3))
     True
     """
-    return matrix_from_angles(_zyz_entries, phi, theta, psi, degrees=degrees)
+    return matrix_from_angles(_zyz_entries, phi, theta, psi, degrees=degrees,
+                              loop=_LOOP)
 
 
 def _zyz(r: Sequence[Real], b: float, m: Namespace) -> tuple[Real, Real, Real]:

@@ -8,12 +8,19 @@ the rotation about x "roll" and about z "yaw"; this text does the opposite. scip
 Inverse, accurate everywhere: φ from the first column (c_φ c_θ, s_φ c_θ, -s_θ), then θ and ψ
 from R_{z,-φ} R = R_{y,θ} R_{x,ψ}, whose second row is (0, c_ψ, -s_ψ) whatever θ is.
 """
+from functools import partial
 from typing import Sequence
 
 from ._backend import check_branch, check_degrees, matrix_from_angles, to_output_angles
 from .singularity import first_angle
+from . import _compiled as compiled
 from .so3 import DEFAULT_TOL, apply_to_rotations
 from ._typing import Array, ArrayLike, Namespace, Real
+
+
+#: the compiled loop of _rpy_entries (rotlib/_kernel.c), where built
+_LOOP = (None if compiled.euler_rows is None
+         else partial(compiled.euler_rows, 1))
 
 
 def _rpy_entries(m: Namespace, f: Real, t: Real, p: Real) -> tuple[Real, ...]:
@@ -47,7 +54,8 @@ def rpy_to_matrix(phi: ArrayLike, theta: ArrayLike, psi: ArrayLike,
     >>> np.allclose(R, rl.rotz(0.1) @ rl.roty(0.2) @ rl.rotx(0.3))
     True
     """
-    return matrix_from_angles(_rpy_entries, phi, theta, psi, degrees=degrees)
+    return matrix_from_angles(_rpy_entries, phi, theta, psi, degrees=degrees,
+                              loop=_LOOP)
 
 
 def _rpy(r: Sequence[Real], b: float, m: Namespace) -> tuple[Real, Real, Real]:

@@ -204,3 +204,37 @@ def test_a_bad_axis_in_a_batch_is_named_by_its_index():
     axes[0, 1, 0] = np.nan
     with pytest.raises(ValueError, match=r"non-finite values at index \(0, 1\) \(1 of 4 axes\)"):
         rl.axis_angle_to_matrix(axes, 0.3)
+
+
+@pytest.mark.parametrize("f", [rl.zyz_to_matrix, rl.rpy_to_matrix])
+@pytest.mark.parametrize("degrees", [False, True])
+def test_a_forward_batch_refuses_non_finite_angles_with_the_same_message(f, degrees):
+    """The compiled ZYZ/RPY loop checks the angles in its one pass; the error is the one of
+    rotlib._backend.angles (the first array with an offender, its first one, their count)."""
+    a = np.linspace(0.0, 1.0, 6)
+    b = a.copy()
+    b[3], b[5] = np.inf, np.nan
+    with pytest.raises(ValueError, match=r"^angles must be finite, got inf \(2 non-finite of 6\)$"):
+        f(a, b, a, degrees=degrees)
+    c = a.copy()
+    c[4] = -np.inf                                   # broadcast: copied a chunk at a time
+    with pytest.raises(ValueError, match=r"^angles must be finite, got -inf \(1 non-finite of 6\)$"):
+        f(c, b, 0.5, degrees=degrees)
+    with pytest.raises(ValueError, match=r"^angles must be finite, got nan \(2 non-finite of 12\)$"):
+        f(np.full((2, 6), 0.5), 0.1, np.where(a == 1.0, np.nan, a), degrees=degrees)
+    with pytest.raises(ValueError, match="do not broadcast"):
+        f(a, a[:5], a, degrees=degrees)
+    with pytest.raises(rl.InputTypeError, match="complex"):
+        f(a + 0j, a, a, degrees=degrees)
+
+
+@pytest.mark.parametrize("f", [rl.zyz_to_matrix, rl.rpy_to_matrix])
+def test_a_broadcast_forward_batch_gives_the_bits_of_full_arrays(f):
+    rng = np.random.default_rng(5)
+    a = rng.uniform(-4, 4, (3, 20000))               # more than one chunk
+    full = f(np.full(20000, 0.7), a[1], np.full(20000, -0.3))
+    np.testing.assert_array_equal(f(0.7, a[1], -0.3), full)
+    np.testing.assert_array_equal(f(0.7, a[1][::-1][::-1], np.array(-0.3)), full)
+    got = f(a[0, :, None], a[1, None, :5], a[2, :5])
+    assert got.shape == (20000, 5, 3, 3)
+    np.testing.assert_array_equal(got[123, 4], f(float(a[0, 123]), float(a[1, 4]), float(a[2, 4])))
