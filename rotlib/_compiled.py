@@ -3,6 +3,7 @@ compiler is found): each name is None where the kernel was not built, or with th
 environment variable ``ROTLIB_NO_C=1`` (to compare with, or rehearse, the numpy versions that
 rotlib uses then)."""
 import os
+from typing import Callable, Optional
 
 try:
     from . import _kernel  # type: ignore[attr-defined]  # a compiled module: no source to read
@@ -17,4 +18,4 @@ axis_angle_rows = getattr(_kernel, "axis_angle_rows", None)
 rotvec_rows = getattr(_kernel, "rotvec_rows", None)
 quaternion_rows = getattr(_kernel, "quaternion_rows", None)
 orthonormality = getattr(_kernel, "orthonormality", None)
-euler_rows = getattr(_kernel, "euler_rows", None)
+euler_rows: Optional[Callable[..., int]] = getattr(_kernel, "euler_rows", None)
