@@ -9,6 +9,10 @@
  *     rotvec_rows(w, out)
  *     quaternion_rows(q, out)         -> -1, or the index of the first zero quaternion
  *     orthonormality(r, err, det)     (the check of every function taking a matrix)
+ *     shepperd_rows(kind, r, tol, out) -> -1, or the index of the first matrix that fails the
+ *                                        check (kind 0: matrix_to_quaternion, out n 4-vectors;
+ *                                        1: matrix_to_rotvec, out n 3-vectors; r: n row-major
+ *                                        3x3 matrices)
  *     euler_rows(kind, f, t, p, out)  -> -1, or the index of the first non-finite angle
  *                                        (kind 0: ZYZ, rotlib.euler; 1: RPY, rotlib.rpy)
  *
@@ -18,6 +22,7 @@
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 #include <math.h>
+#include <float.h>
 
 /* rotation_entries: r = c I + a [k]x + b k k^T */
 static inline void
@@ -290,6 +295,112 @@ orthonormality(PyObject *self, PyObject *args)
     Py_RETURN_NONE;
 }
 
+/* _orthonormality (rotlib/so3.py) of one row-major matrix: whether err <= tol and det > 0 */
+static inline int
+is_rotation_one(const double *e, double tol)
+{
+    double r11 = e[0], r12 = e[1], r13 = e[2];
+    double r21 = e[3], r22 = e[4], r23 = e[5];
+    double r31 = e[6], r32 = e[7], r33 = e[8];
+    double m = fabs(r11 * r11 + r21 * r21 + r31 * r31 - 1.0);
+    m = max_nan(m, fabs(r12 * r12 + r22 * r22 + r32 * r32 - 1.0));
+    m = max_nan(m, fabs(r13 * r13 + r23 * r23 + r33 * r33 - 1.0));
+    m = max_nan(m, fabs(r11 * r12 + r21 * r22 + r31 * r32));
+    m = max_nan(m, fabs(r11 * r13 + r21 * r23 + r31 * r33));
+    m = max_nan(m, fabs(r12 * r13 + r22 * r23 + r32 * r33));
+    double det = (r11 * (r22 * r33 - r23 * r32) - r12 * (r21 * r33 - r23 * r31)
+                  + r13 * (r21 * r32 - r22 * r31));
+    return m <= tol && det > 0;
+}
+
+static inline double
+max3(double a, double b, double c)  /* numpy.maximum.reduce of finite values */
+{
+    double m = a > b ? a : b;
+    return m > c ? m : c;
+}
+
+/* _shepperd (rotlib/quaternion.py): unit q = (w, x, y, z), w >= 0 */
+static inline void
+shepperd_one(const double *e, double *q)
+{
+    double r11 = e[0], r12 = e[1], r13 = e[2];
+    double r21 = e[3], r22 = e[4], r23 = e[5];
+    double r31 = e[6], r32 = e[7], r33 = e[8];
+    double a = r32 - r23, b = r13 - r31, c = r21 - r12;
+    double d = r12 + r21, f = r13 + r31, g = r23 + r32;
+    double dw = 1.0 + r11 + r22 + r33, dx = 1.0 + r11 - r22 - r33;
+    double dy = 1.0 - r11 + r22 - r33, dz = 1.0 - r11 - r22 + r33;
+    double w, x, y, z;
+    if (dw >= max3(dx, dy, dz)) {
+        w = dw;  x = a;  y = b;  z = c;
+    } else if (dx >= (dy > dz ? dy : dz)) {
+        w = a;  x = dx;  y = d;  z = f;
+    } else if (dy >= dz) {
+        w = b;  x = d;  y = dy;  z = g;
+    } else {
+        w = c;  x = f;  y = g;  z = dz;
+    }
+    double lead = w != 0 ? w : (x != 0 ? x : (y != 0 ? y : z));
+    double inv = (lead < 0 ? -1.0 : 1.0) / sqrt(w * w + x * x + y * y + z * z);
+    q[0] = w * inv;  q[1] = x * inv;  q[2] = y * inv;  q[3] = z * inv;
+}
+
+/* _rotvec (rotlib/quaternion.py): θ k from the unit quaternion, w >= 0 */
+static inline void
+rotvec_of(const double *q, double *v)
+{
+    double w = q[0], x = q[1], y = q[2], z = q[3];
+    double n2 = x * x + y * y + z * z, f = 1.0;
+    if (n2 < DBL_MIN) {                 /* θ < ~1e-150: rescaled exactly, by 2^600 */
+        f = 0x1p600;
+        n2 = (x * f) * (x * f) + (y * f) * (y * f) + (z * f) * (z * f);
+    }
+    double n = sqrt(n2) / f;
+    double factor = n > 0 ? 2.0 * atan2(n, w) / n : 2.0;
+    v[0] = factor * x;  v[1] = factor * y;  v[2] = factor * z;
+}
+
+static PyObject *
+shepperd_rows(PyObject *self, PyObject *args)
+{
+    Py_buffer r, out;
+    Py_ssize_t n, i, bad = -1;
+    int kind;
+    double tol;
+    if (!PyArg_ParseTuple(args, "iy*dw*", &kind, &r, &tol, &out))
+        return NULL;
+    int width = kind == 0 ? 4 : 3;
+    n = r.len / (Py_ssize_t)(9 * sizeof(double));
+    if ((kind != 0 && kind != 1) || r.len != n * 9 * (Py_ssize_t)sizeof(double)
+            || out.len != n * width * (Py_ssize_t)sizeof(double)) {
+        PyBuffer_Release(&r);
+        PyBuffer_Release(&out);
+        PyErr_SetString(PyExc_ValueError, "rotlib._kernel.shepperd_rows: kind 0 or 1, 9 n "
+                        "float64 in and 4 n (kind 0) or 3 n (kind 1) out expected");
+        return NULL;
+    }
+    const double *e = r.buf;
+    double *o = out.buf, q[4];
+    Py_BEGIN_ALLOW_THREADS
+    for (i = 0; i < n; i++) {
+        if (!is_rotation_one(e + 9 * i, tol)) {
+            bad = i;
+            break;
+        }
+        if (kind == 0) {
+            shepperd_one(e + 9 * i, o + 4 * i);
+        } else {
+            shepperd_one(e + 9 * i, q);
+            rotvec_of(q, o + 3 * i);
+        }
+    }
+    Py_END_ALLOW_THREADS
+    PyBuffer_Release(&r);
+    PyBuffer_Release(&out);
+    return PyLong_FromSsize_t(bad);
+}
+
 static PyMethodDef methods[] = {
     {"axis_angle_rows", axis_angle_rows, METH_VARARGS,
      "axis_angle_rows(k, theta, out): R_{k,theta} into out (n, 9); -1, or the index of the"
@@ -302,6 +413,10 @@ static PyMethodDef methods[] = {
     {"orthonormality", orthonormality, METH_VARARGS,
      "orthonormality(r, err, det): max |R^T R - I| and det R of the matrices whose entries"
      " are the rows of r (9, n)."},
+    {"shepperd_rows", shepperd_rows, METH_VARARGS,
+     "shepperd_rows(kind, r, tol, out): the unit quaternions (kind 0) or rotation vectors"
+     " (kind 1) of the matrices r (n, 9) into out; -1, or the index of the first matrix that"
+     " is not a rotation within tol (out is then partly written)."},
     {"euler_rows", euler_rows, METH_VARARGS,
      "euler_rows(kind, phi, theta, psi, out): R_ZYZ (kind 0) or R_RPY (kind 1) into out"
      " (n, 9); -1, or the index of the first sample with a non-finite angle (out is then"

@@ -14,16 +14,22 @@ Conventions, written down once:
 """
 import math
 import sys
+from functools import partial
 from typing import Any, Optional, Sequence, cast
 
 import numpy as np
 
+from . import _compiled as compiled
 from ._backend import SCALAR, VECTOR, at_index, chunks, finite_scalars, is_scalar, real_array
 from ._rodrigues import batch, quaternion_entries, rotvec_entries
 from .so3 import DEFAULT_TOL, NotARotationError, apply_to_rotations
 from ._typing import Array, ArrayLike, Namespace, Real
 
 _UPSCALE = 2.0 ** 600             # exact rescaling of vectors whose squares are subnormal
+#: the compiled loops of _shepperd and _rotvec, with the check (rotlib/_kernel.c), where built
+_QUATERNION_LOOP, _ROTVEC_LOOP = (
+    (None, None) if compiled.shepperd_rows is None
+    else (partial(compiled.shepperd_rows, 0), partial(compiled.shepperd_rows, 1)))
 
 
 def _vectors(v: ArrayLike, n: int, what: str) -> Array:
@@ -154,7 +160,7 @@ def matrix_to_quaternion(R: ArrayLike, tol: float = DEFAULT_TOL) -> Array:
     >>> rl.matrix_to_quaternion(np.diag([1.0, -1.0, -1.0]))   # a half turn about x: w = 0
     array([0., 1., 0., 0.])
     """
-    values, shape = apply_to_rotations(R, _shepperd, tol)
+    values, shape = apply_to_rotations(R, _shepperd, tol, _QUATERNION_LOOP, 4)
     return _plus_zero(values, shape)
 
 
@@ -324,7 +330,7 @@ def matrix_to_rotvec(R: ArrayLike, tol: float = DEFAULT_TOL) -> Array:
     >>> np.round(rl.matrix_to_rotvec(rl.rotx(-0.5)), 12)
     array([-0.5,  0. ,  0. ])
     """
-    values, shape = apply_to_rotations(R, _rotvec, tol)
+    values, shape = apply_to_rotations(R, _rotvec, tol, _ROTVEC_LOOP, 3)
     return _plus_zero(values, shape)
 
 

@@ -71,7 +71,8 @@ def _orthonormality_batch(r: Array) -> tuple[Array, Array]:
 
 
 def apply_to_rotations(R: ArrayLike, kernel: Callable[[Sequence[Real], Namespace], Sequence[Real]],
-                       tol: float = DEFAULT_TOL) -> tuple[Any, Optional[tuple[int, ...]]]:
+                       tol: float = DEFAULT_TOL, loop: Optional[Callable[..., int]] = None,
+                       width: int = 0) -> tuple[Any, Optional[tuple[int, ...]]]:
     """Validate rotation matrices and evaluate ``kernel(entries, m)`` on them.
 
     The one path of every function that takes a rotation matrix.
@@ -86,6 +87,11 @@ def apply_to_rotations(R: ArrayLike, kernel: Callable[[Sequence[Real], Namespace
         of outputs.
     tol : float
         Largest accepted ``max |R^T R - I|``.
+    loop, width : callable, int
+        Where rotlib's C kernel was built: its loop ``loop(r, tol, out)`` of the check and
+        of the same ``kernel`` (same operations, same order, same bits) over the matrices
+        ``r`` (n, 9) into ``out`` (n, width); it returns -1, or the index of a matrix that
+        fails the check, whose error is then the one of the numpy path.
 
     Returns
     -------
@@ -118,6 +124,11 @@ def apply_to_rotations(R: ArrayLike, kernel: Callable[[Sequence[Real], Namespace
         raise NotARotationError(
             f"not a rotation matrix: expected shape (3, 3) or (..., 3, 3), got {R.shape}")
     S = R.shape[:-2]
+    if loop is not None and R.flags.c_contiguous:     # one compiled call, the GIL released once
+        values = np.empty(S + (width,))
+        if loop(R.reshape(-1, 9), tol, values.reshape(-1, width)) < 0:
+            return values, S
+        del values                                 # a bad matrix: the numpy path names it
     n = int(np.prod(S))
     out: Any = None                                # sized by the first chunk's values
     for part, r in _entry_chunks(R):

@@ -238,3 +238,32 @@ def test_a_broadcast_forward_batch_gives_the_bits_of_full_arrays(f):
     got = f(a[0, :, None], a[1, None, :5], a[2, :5])
     assert got.shape == (20000, 5, 3, 3)
     np.testing.assert_array_equal(got[123, 4], f(float(a[0, 123]), float(a[1, 4]), float(a[2, 4])))
+
+
+def _bad_batches():
+    R = rl.rotvec_to_matrix(np.random.default_rng(6).normal(size=(9000, 3)))
+    for index, value in (((3, 1, 1), np.nan), ((8500, 0, 2), -np.inf), ((2, 0, 0), 1e200),
+                         ((8999, 2, 2), 1.0 + 1e-6), ((0, 0, 1), 0.5)):
+        bad = R.copy()
+        bad[index] = value
+        yield bad
+        yield bad.reshape(3, 3000, 3, 3)
+    flipped = R.copy()
+    flipped[8192:8200] *= -1.0                       # reflections, in the second chunk
+    yield flipped
+
+
+@pytest.mark.parametrize("name, kernel", [("matrix_to_quaternion", "_shepperd"),
+                                          ("matrix_to_rotvec", "_rotvec")])
+def test_a_compiled_inverse_batch_refuses_bad_matrices_with_the_same_message(name, kernel):
+    """The compiled loop checks each matrix in its one pass; a batch it refuses gets the
+    numpy path's error (the offender, or the worst of its chunk, by index)."""
+    from rotlib import quaternion, so3
+    for bad in _bad_batches():
+        for tol in (1e-9, 1e-3):
+            with pytest.raises(rl.NotARotationError) as numpy_error:
+                so3.apply_to_rotations(bad, getattr(quaternion, kernel), tol)
+            with pytest.raises(rl.NotARotationError) as error:
+                getattr(rl, name)(bad, tol=tol)
+            assert str(error.value) == str(numpy_error.value)
+            assert "at index" in str(error.value)
