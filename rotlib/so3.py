@@ -125,10 +125,10 @@ def apply_to_rotations(R: ArrayLike, kernel: Callable[[Sequence[Real], Namespace
             f"not a rotation matrix: expected shape (3, 3) or (..., 3, 3), got {R.shape}")
     S = R.shape[:-2]
     if loop is not None and R.flags.c_contiguous:     # one compiled call, the GIL released once
-        values = np.empty(S + (width,))
-        if loop(R.reshape(-1, 9), tol, values.reshape(-1, width)) < 0:
-            return values, S
-        del values                                 # a bad matrix: the numpy path names it
+        rows = np.empty(S + (width,))
+        if loop(R.reshape(-1, 9), tol, rows.reshape(-1, width)) < 0:
+            return rows, S
+        del rows                                   # a bad matrix: the numpy path names it
     n = int(np.prod(S))
     out: Any = None                                # sized by the first chunk's values
     for part, r in _entry_chunks(R):
