@@ -13,6 +13,11 @@
  *                                        check (kind 0: matrix_to_quaternion, out n 4-vectors;
  *                                        1: matrix_to_rotvec, out n 3-vectors; r: n row-major
  *                                        3x3 matrices)
+ *     nearest_rows(m, chunk, out, hard) nearest_rotation's quaternion method (rotlib/so3.py,
+ *                                        _nearest_by_quaternion) on n row-major 3x3 matrices
+ *                                        m, chunk by chunk (its Newton loop stops when the
+ *                                        whole chunk has converged, as numpy's does); hard
+ *                                        (n bytes): 1 where the SVD is to answer
  *     euler_rows(kind, f, t, p, out)  -> -1, or the index of the first non-finite angle
  *                                        (kind 0: ZYZ, rotlib.euler; 1: RPY, rotlib.rpy)
  *
@@ -401,6 +406,158 @@ shepperd_rows(PyObject *self, PyObject *args)
     return PyLong_FromSsize_t(bad);
 }
 
+
+/* _minors (rotlib/so3.py) of the 4x4 matrix a */
+static inline void
+minors4(const double a[4][4], double *top, double *bottom)
+{
+    static const int pairs[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+    for (int k = 0; k < 6; k++) {
+        int i = pairs[k][0], j = pairs[k][1];
+        top[k] = a[0][i] * a[1][j] - a[1][i] * a[0][j];
+        bottom[k] = a[2][i] * a[3][j] - a[3][i] * a[2][j];
+    }
+}
+
+/* The scaled entries of sample i and K (rotlib/so3.py, _nearest_by_quaternion) */
+static inline void
+nearest_k(const double *e, double m[9], double k[4][4])
+{
+    double scale = fabs(e[0]);
+    for (int j = 1; j < 9; j++)
+        if (fabs(e[j]) > scale)
+            scale = fabs(e[j]);
+    if (scale == 0)
+        scale = 1.0;
+    for (int j = 0; j < 9; j++)
+        m[j] = e[j] / scale;
+    double m11 = m[0], m12 = m[1], m13 = m[2], m21 = m[3], m22 = m[4], m23 = m[5];
+    double m31 = m[6], m32 = m[7], m33 = m[8];
+    k[0][0] = m11 + m22 + m33;  k[0][1] = m32 - m23;  k[0][2] = m13 - m31;  k[0][3] = m21 - m12;
+    k[1][1] = m11 - m22 - m33;  k[1][2] = m12 + m21;  k[1][3] = m13 + m31;
+    k[2][2] = m22 - m11 - m33;  k[2][3] = m23 + m32;
+    k[3][3] = m33 - m11 - m22;
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < i; j++)
+            k[i][j] = k[j][i];
+}
+
+/* One chunk of n samples; tmp holds 5 n doubles */
+static void
+nearest_chunk(const double *e, Py_ssize_t n, double *out, unsigned char *hard, double *tmp)
+{
+    double *lam = tmp, *c0 = tmp + n, *c1 = tmp + 2 * n, *c2 = tmp + 3 * n, *dp = tmp + 4 * n;
+    double m[9], k[4][4], s[6], c[6], step_tol = 1e-15 * 3.0;
+    Py_ssize_t i;
+    for (i = 0; i < n; i++) {
+        nearest_k(e + 9 * i, m, k);
+        double m11 = m[0], m12 = m[1], m13 = m[2], m21 = m[3], m22 = m[4], m23 = m[5];
+        double m31 = m[6], m32 = m[7], m33 = m[8];
+        double frob2 = m11 * m11 + m12 * m12 + m13 * m13 + m21 * m21 + m22 * m22 + m23 * m23
+            + m31 * m31 + m32 * m32 + m33 * m33;
+        c2[i] = -2.0 * frob2;
+        c1[i] = -8.0 * (m11 * (m22 * m33 - m23 * m32) - m12 * (m21 * m33 - m23 * m31)
+                        + m13 * (m21 * m32 - m22 * m31));
+        minors4((const double (*)[4])k, s, c);
+        c0[i] = s[0] * c[5] - s[1] * c[4] + s[2] * c[3] + s[3] * c[2] - s[4] * c[1] + s[5] * c[0];
+        lam[i] = sqrt(3.0 * frob2);
+    }
+    /* the step of each sample's last iteration is kept in hard's place, as a double, below */
+    double *step = out;   /* out (9 n) is scratch until the last pass: n doubles of it */
+    for (int it = 0; it < 60; it++) {
+        double biggest = 0.0;
+        for (i = 0; i < n; i++) {
+            double l = lam[i], l2 = l * l;
+            double d = (4.0 * l2 + 2.0 * c2[i]) * l + c1[i];
+            double st = ((l2 + c2[i]) * l2 + c1[i] * l + c0[i]) / d;
+            lam[i] = l - st;
+            dp[i] = d;
+            step[i] = st;
+            biggest = max_nan(biggest, fabs(st));
+        }
+        if (!(biggest > step_tol))
+            break;
+    }
+    for (i = 0; i < n; i++)   /* hard, before out's first n doubles are overwritten */
+        hard[i] = !(fabs(dp[i]) > 0.1 * pow(lam[i], 3.0) && fabs(step[i]) <= step_tol);
+    for (i = 0; i < n; i++) {
+        double a[4][4], b[4][4];
+        nearest_k(e + 9 * i, m, k);
+        for (int p = 0; p < 4; p++)
+            for (int q = 0; q < 4; q++)
+                a[p][q] = p == q ? k[p][q] - lam[i] : k[p][q];
+        minors4((const double (*)[4])a, s, c);
+        double a00 = a[0][0], a01 = a[0][1], a02 = a[0][2], a03 = a[0][3];
+        double a11 = a[1][1], a12 = a[1][2], a13 = a[1][3], a22 = a[2][2], a23 = a[2][3];
+        double a33 = a[3][3];
+        b[0][0] = a11 * c[5] - a12 * c[4] + a13 * c[3];
+        b[0][1] = -a01 * c[5] + a02 * c[4] - a03 * c[3];
+        b[0][2] = a13 * s[5] - a23 * s[4] + a33 * s[3];
+        b[0][3] = -a12 * s[5] + a22 * s[4] - a23 * s[3];
+        b[1][1] = a00 * c[5] - a02 * c[2] + a03 * c[1];
+        b[1][2] = -a03 * s[5] + a23 * s[2] - a33 * s[1];
+        b[1][3] = a02 * s[5] - a22 * s[2] + a23 * s[1];
+        b[2][2] = a03 * s[4] - a13 * s[2] + a33 * s[0];
+        b[2][3] = -a02 * s[4] + a12 * s[2] - a23 * s[0];
+        b[3][3] = a02 * s[3] - a12 * s[1] + a22 * s[0];
+        b[1][0] = b[0][1];  b[2][0] = b[0][2];  b[3][0] = b[0][3];
+        b[2][1] = b[1][2];  b[3][1] = b[1][3];  b[3][2] = b[2][3];
+        double d0 = fabs(b[0][0]), d1 = fabs(b[1][1]), d2 = fabs(b[2][2]), d3 = fabs(b[3][3]);
+        int row = d0 >= max_nan(max_nan(d1, d2), d3) ? 0 : d1 >= max_nan(d2, d3) ? 1
+            : d2 >= d3 ? 2 : 3;
+        double w = b[row][0], x = b[row][1], y = b[row][2], z = b[row][3];
+        double inv = 1.0 / sqrt(w * w + x * x + y * y + z * z);
+        w = w * inv;  x = x * inv;  y = y * inv;  z = z * inv;
+        double xx = x * x, yy = y * y, zz = z * z;
+        double xy = x * y, xz = x * z, yz = y * z, wx = w * x, wy = w * y, wz = w * z;
+        double *r = out + 9 * i;
+        r[0] = 1.0 - 2.0 * (yy + zz);  r[1] = 2.0 * (xy - wz);  r[2] = 2.0 * (xz + wy);
+        r[3] = 2.0 * (xy + wz);  r[4] = 1.0 - 2.0 * (xx + zz);  r[5] = 2.0 * (yz - wx);
+        r[6] = 2.0 * (xz - wy);  r[7] = 2.0 * (yz + wx);  r[8] = 1.0 - 2.0 * (xx + yy);
+    }
+}
+
+static PyObject *
+nearest_rows(PyObject *self, PyObject *args)
+{
+    Py_buffer e, out, hard;
+    Py_ssize_t chunk, n;
+    if (!PyArg_ParseTuple(args, "y*nw*w*", &e, &chunk, &out, &hard))
+        return NULL;
+    n = e.len / (Py_ssize_t)(9 * sizeof(double));
+    if (chunk < 1 || e.len != n * 9 * (Py_ssize_t)sizeof(double) || out.len != e.len
+            || hard.len != n) {
+        PyBuffer_Release(&e);
+        PyBuffer_Release(&out);
+        PyBuffer_Release(&hard);
+        PyErr_SetString(PyExc_ValueError, "rotlib._kernel.nearest_rows: 9 n float64 in and "
+                        "out, n bytes of hard and a positive chunk expected");
+        return NULL;
+    }
+    double *tmp = PyMem_RawMalloc(5 * (size_t)(chunk < n ? chunk : (n > 0 ? n : 1))
+                                  * sizeof(double));
+    if (tmp == NULL) {
+        PyBuffer_Release(&e);
+        PyBuffer_Release(&out);
+        PyBuffer_Release(&hard);
+        return PyErr_NoMemory();
+    }
+    const double *m = e.buf;
+    double *o = out.buf;
+    unsigned char *h = hard.buf;
+    Py_BEGIN_ALLOW_THREADS
+    for (Py_ssize_t start = 0; start < n; start += chunk) {
+        Py_ssize_t len = n - start < chunk ? n - start : chunk;
+        nearest_chunk(m + 9 * start, len, o + 9 * start, h + start, tmp);
+    }
+    Py_END_ALLOW_THREADS
+    PyMem_RawFree(tmp);
+    PyBuffer_Release(&e);
+    PyBuffer_Release(&out);
+    PyBuffer_Release(&hard);
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef methods[] = {
     {"axis_angle_rows", axis_angle_rows, METH_VARARGS,
      "axis_angle_rows(k, theta, out): R_{k,theta} into out (n, 9); -1, or the index of the"
@@ -417,6 +574,10 @@ static PyMethodDef methods[] = {
      "shepperd_rows(kind, r, tol, out): the unit quaternions (kind 0) or rotation vectors"
      " (kind 1) of the matrices r (n, 9) into out; -1, or the index of the first matrix that"
      " is not a rotation within tol (out is then partly written)."},
+    {"nearest_rows", nearest_rows, METH_VARARGS,
+     "nearest_rows(m, chunk, out, hard): nearest_rotation's quaternion answer for the"
+     " matrices m (n, 9) into out (n, 9), chunk by chunk; hard (n bytes) marks those left to"
+     " the SVD."},
     {"euler_rows", euler_rows, METH_VARARGS,
      "euler_rows(kind, phi, theta, psi, out): R_ZYZ (kind 0) or R_RPY (kind 1) into out"
      " (n, 9); -1, or the index of the first sample with a non-finite angle (out is then"

@@ -10,7 +10,7 @@ from typing import Any, Callable, Iterator, Optional, Sequence, cast
 import numpy as np
 
 from . import _compiled as compiled
-from ._backend import (SCALAR, VECTOR, InputTypeError, at_index, check_tol, chunks,
+from ._backend import (CHUNK, SCALAR, VECTOR, InputTypeError, at_index, check_tol, chunks,
                        precision_hint, real_array)
 from ._typing import Array, ArrayLike, Bool, Mask, Namespace, Real
 
@@ -290,6 +290,8 @@ def nearest_rotation(M: ArrayLike) -> Array:
         return _nearest_one_by_svd(M)
     if not np.isfinite(M).all():
         raise ValueError("matrix contains non-finite values")
+    if compiled.nearest_rows is not None:
+        return _nearest_compiled(M)
     out = np.empty(M.shape)
     flat = out.reshape(-1, 9)
     with np.errstate(all="ignore"):                    # ill-conditioned samples: see below
@@ -301,6 +303,24 @@ def nearest_rotation(M: ArrayLike) -> Array:
             block[...] = R.T
             if hard.any():
                 block[hard] = _nearest_by_svd(r.T[hard].reshape(-1, 3, 3)).reshape(-1, 9)
+    return out
+
+
+def _nearest_compiled(M: Array) -> Array:
+    """The batch of :func:`nearest_rotation` by the compiled loop of
+    :func:`_nearest_by_quaternion` (the same operations, chunk by chunk as numpy's, so the
+    same bits), its hard samples by the SVD."""
+    out = np.empty(M.shape)
+    flat = out.reshape(-1, 9)
+    hard = np.empty(len(flat), dtype=np.uint8)
+    rows = M.reshape(-1, 9)                            # a copy only if M is not contiguous
+    assert compiled.nearest_rows is not None
+    compiled.nearest_rows(rows if rows.flags.c_contiguous else np.ascontiguousarray(rows),
+                          CHUNK, flat, hard)
+    if hard.any():
+        i = np.flatnonzero(hard)
+        with np.errstate(all="ignore"):
+            flat[i] = _nearest_by_svd(rows[i].reshape(-1, 3, 3)).reshape(-1, 9)
     return out
 
 

@@ -267,3 +267,26 @@ def test_a_compiled_inverse_batch_refuses_bad_matrices_with_the_same_message(nam
                 getattr(rl, name)(bad, tol=tol)
             assert str(error.value) == str(numpy_error.value)
             assert "at index" in str(error.value)
+
+
+@pytest.mark.skipif(not _compiled.COMPILED, reason="rotlib/_kernel.c was not built here")
+def test_compiled_nearest_rotation_gives_the_bits_of_the_numpy_batch(monkeypatch):
+    """nearest_rotation's quaternion method in C: the same bits as numpy's, chunk by chunk
+    (its Newton loop runs until the whole chunk has converged), hard samples by the SVD."""
+    from rotlib import so3
+    from strategies import ref_quaternion, well_conditioned
+    rng = np.random.default_rng(7)
+    R = ref_quaternion(rng.normal(size=(9000, 4)))
+    mixed = rng.normal(size=(9000, 3, 3))
+    mixed[::7] = 0.0                                   # M = 0: a NaN step ends the loop
+    mixed[1::7] = R[1::7]
+    mixed[2::7] = np.diag([1.0, 1.0, 0.0])             # a double top eigenvalue: the SVD
+    mixed[3::7] *= 1e-300
+    sets = [R + rng.normal(scale=1e-3, size=R.shape), well_conditioned(rng, 9000, (1, 1, -1)),
+            mixed, mixed.reshape(3, 3000, 3, 3)[:, ::2], R[:10], np.zeros((0, 3, 3))]
+    got = [rl.nearest_rotation(M) for M in sets]
+    with pytest.raises(ValueError, match="buffer|9 n"):
+        _compiled.nearest_rows(np.zeros((3, 9)), 8192, np.empty((3, 9)), np.empty(2, np.uint8))
+    monkeypatch.setattr(so3.compiled, "nearest_rows", None)
+    for g, M in zip(got, sets):
+        assert g.tobytes() == rl.nearest_rotation(M).tobytes()
