@@ -15,8 +15,8 @@ if os.environ.get("ROTLIB_NO_C"):
 #: whether the compiled loops are in use
 COMPILED = _kernel is not None
 axis_angle_rows = getattr(_kernel, "axis_angle_rows", None)
-rotvec_rows = getattr(_kernel, "rotvec_rows", None)
-quaternion_rows = getattr(_kernel, "quaternion_rows", None)
+rotvec_rows: Optional[Callable[..., int]] = getattr(_kernel, "rotvec_rows", None)
+quaternion_rows: Optional[Callable[..., int]] = getattr(_kernel, "quaternion_rows", None)
 orthonormality = getattr(_kernel, "orthonormality", None)
 euler_rows: Optional[Callable[..., int]] = getattr(_kernel, "euler_rows", None)
 shepperd_rows: Optional[Callable[..., int]] = getattr(_kernel, "shepperd_rows", None)

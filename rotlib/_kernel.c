@@ -6,8 +6,9 @@
  * tests check it). Optional: without a C compiler rotlib uses the numpy evaluation.
  *
  *     axis_angle_rows(k, theta, out)  -> -1, or the index of the first zero axis
- *     rotvec_rows(w, out)
- *     quaternion_rows(q, out)         -> -1, or the index of the first zero quaternion
+ *     rotvec_rows(w, out)             -> -1, or the index of the first non-finite vector
+ *     quaternion_rows(q, out)         -> -1, or the index of the first zero or non-finite
+ *                                        quaternion
  *     orthonormality(r, err, det)     (the check of every function taking a matrix)
  *     shepperd_rows(kind, r, tol, out) -> -1, or the index of the first matrix that fails the
  *                                        check (kind 0: matrix_to_quaternion, out n 4-vectors;
@@ -76,10 +77,12 @@ axis_angle_one(const double *k, double theta, double *r)
     return 1;
 }
 
-/* rotvec_entries */
-static inline void
+/* rotvec_entries; 0 for a non-finite vector */
+static inline int
 rotvec_one(const double *w, double *r)
 {
+    if (!(isfinite(w[0]) && isfinite(w[1]) && isfinite(w[2])))
+        return 0;
     double scale = max_abs(w, 3);
     if (!(scale > 0.0))
         scale = 1.0;
@@ -87,14 +90,15 @@ rotvec_one(const double *w, double *r)
     double n = sqrt(x * x + y * y + z * z), n1 = 1.0 / (n > 0.0 ? n : 1.0), a, b, c;
     half_angle_coefficients(n * (0.5 * scale), &a, &b, &c);
     rotation_entries(x * n1, y * n1, z * n1, a, b, c, r);
+    return 1;
 }
 
-/* quaternion_entries */
+/* quaternion_entries; 0 for a zero or non-finite quaternion */
 static inline int
 quaternion_one(const double *q, double *r)
 {
     double scale = max_abs(q, 4);
-    if (scale == 0.0)
+    if (scale == 0.0 || !(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3])))
         return 0;
     double w = q[0] / scale, x = q[1] / scale, y = q[2] / scale, z = q[3] / scale;
     double n2 = w * w + x * x + y * y + z * z;
@@ -175,7 +179,7 @@ rotvec_rows(PyObject *self, PyObject *args)
 {
     Py_buffer in[1], out;
     static const int m[1] = {3};
-    Py_ssize_t n;
+    Py_ssize_t n, i, bad = -1;
     if (!PyArg_ParseTuple(args, "y*w*", &in[0], &out))
         return NULL;
     if (!sizes_ok(in, m, 1, &out, &n)) {
@@ -185,11 +189,14 @@ rotvec_rows(PyObject *self, PyObject *args)
     const double *w = in[0].buf;
     double *r = out.buf;
     Py_BEGIN_ALLOW_THREADS
-    for (Py_ssize_t i = 0; i < n; i++)
-        rotvec_one(w + 3 * i, r + 9 * i);
+    for (i = 0; i < n; i++)
+        if (!rotvec_one(w + 3 * i, r + 9 * i)) {
+            bad = i;
+            break;
+        }
     Py_END_ALLOW_THREADS
     release(1, in, &out);
-    Py_RETURN_NONE;
+    return PyLong_FromSsize_t(bad);
 }
 
 static PyObject *
@@ -563,10 +570,11 @@ static PyMethodDef methods[] = {
      "axis_angle_rows(k, theta, out): R_{k,theta} into out (n, 9); -1, or the index of the"
      " first zero axis."},
     {"rotvec_rows", rotvec_rows, METH_VARARGS,
-     "rotvec_rows(w, out): exp([w]x) into out (n, 9)."},
+     "rotvec_rows(w, out): exp([w]x) into out (n, 9); -1, or the index of the first"
+     " non-finite vector."},
     {"quaternion_rows", quaternion_rows, METH_VARARGS,
      "quaternion_rows(q, out): R(q) into out (n, 9); -1, or the index of the first zero"
-     " quaternion."},
+     " or non-finite quaternion."},
     {"orthonormality", orthonormality, METH_VARARGS,
      "orthonormality(r, err, det): max |R^T R - I| and det R of the matrices whose entries"
      " are the rows of r (9, n)."},

@@ -32,12 +32,14 @@ _QUATERNION_LOOP, _ROTVEC_LOOP = (
     else (partial(compiled.shepperd_rows, 0), partial(compiled.shepperd_rows, 1)))
 
 
-def _vectors(v: ArrayLike, n: int, what: str) -> Array:
-    """A float64 array of shape S+(n,) from `v`; ValueError naming the problem."""
+def _vectors(v: ArrayLike, n: int, what: str, finite: bool = True) -> Array:
+    """A float64 array of shape S+(n,) from `v`; ValueError naming the problem. With
+    ``finite=False`` the entries are not checked finite here: the caller's compiled loop
+    checks them in its one pass and, if it finds one, calls this again to raise."""
     a = real_array(v, what)[0]
     if a.ndim == 0 or a.shape[-1] != n:
         raise ValueError(f"{what} must have shape ({n},) or (..., {n}), got {a.shape}")
-    if not np.isfinite(a).all():
+    if finite and not np.isfinite(a).all():
         bad = int((~np.isfinite(a)).sum())
         raise ValueError(f"{what} contains non-finite values ({bad} of {a.size} entries)")
     return a
@@ -88,11 +90,12 @@ def quaternion_to_matrix(q: ArrayLike) -> Array:
         if not any(one):
             raise ValueError(_ZERO_QUATERNION.format(where=""))
         return np.array(quaternion_entries(SCALAR, *one)).reshape(3, 3)
-    q = _vectors(q, 4, "quaternion")
+    q = _vectors(q, 4, "quaternion", finite=compiled.quaternion_rows is None)
     S = q.shape[:-1]
     out = np.empty(S + (3, 3))
     bad = batch("quaternion", out.reshape(-1, 9), q.reshape(-1, 4))
-    if bad >= 0:
+    if bad >= 0:                  # the compiled loop stops at a zero or non-finite one
+        _vectors(q, 4, "quaternion")                   # raises for any non-finite entry
         raise ValueError(_ZERO_QUATERNION.format(where=at_index(S, bad)))
     return out
 
@@ -290,9 +293,10 @@ def rotvec_to_matrix(w: ArrayLike) -> Array:
     one = _single(w, 3)
     if one is not None:
         return np.array(rotvec_entries(SCALAR, *one)).reshape(3, 3)
-    w = _vectors(w, 3, "rotation vector")
+    w = _vectors(w, 3, "rotation vector", finite=compiled.rotvec_rows is None)
     out = np.empty(w.shape[:-1] + (3, 3))
-    batch("rotvec", out.reshape(-1, 9), w.reshape(-1, 3))
+    if batch("rotvec", out.reshape(-1, 9), w.reshape(-1, 3)) >= 0:   # non-finite: raises
+        _vectors(w, 3, "rotation vector")
     return out
 
 

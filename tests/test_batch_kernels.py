@@ -290,3 +290,18 @@ def test_compiled_nearest_rotation_gives_the_bits_of_the_numpy_batch(monkeypatch
     monkeypatch.setattr(so3.compiled, "nearest_rows", None)
     for g, M in zip(got, sets):
         assert g.tobytes() == rl.nearest_rotation(M).tobytes()
+
+
+def test_vector_batches_refuse_non_finite_entries_with_the_same_message():
+    """The compiled quaternion and rotation-vector loops check the entries in their one
+    pass; the error is the numpy path's (a non-finite entry anywhere before a zero one)."""
+    q = np.array([[1.0, 0, 0, 0], [0, 0, 0, 0], [np.nan, 0, 0, 0], [0.5, np.inf, 0, 0]])
+    with pytest.raises(ValueError, match=r"^quaternion contains non-finite values \(2 of 16 entries\)$"):
+        rl.quaternion_to_matrix(q)
+    with pytest.raises(ValueError, match=r"^quaternion must be non-zero at index \(1, 0\)"):
+        rl.quaternion_to_matrix(q[:2, None][[0, 1, 0]][:, :, ::1].reshape(3, 1, 4)[[0, 1]])
+    w = np.zeros((20000, 3))
+    w[15000, 2] = -np.inf
+    for batch in (w, w[:, ::-1], w.reshape(2, 10000, 3)):    # contiguous or copied by chunks
+        with pytest.raises(ValueError, match=r"^rotation vector contains non-finite values \(1 of 60000 entries\)$"):
+            rl.rotvec_to_matrix(batch)
