@@ -206,17 +206,23 @@ def angles(*values: Any, degrees: bool = False
     """
     check_degrees(degrees)
     if all(type(v) in SCALAR_TYPES for v in values):
-        if not finite_scalars(values, "angles"):
-            bad = next(v for v in values if not math.isfinite(v))
-            raise ValueError(f"angle must be finite, got {bad}")
-        if degrees:
-            return SCALAR, None, [math.radians(v) for v in values]
-        return SCALAR, None, values
+        return SCALAR, None, _scalar_angles(values, degrees)
     arrays = _angle_arrays(values)
     _check_finite_angles(arrays)
     if degrees:
         arrays = [np.deg2rad(a) for a in arrays]
     return VECTOR, arrays[0].shape, arrays
+
+
+def _scalar_angles(values: Sequence[Any], degrees: bool) -> Sequence[Real]:
+    """Python/numpy real scalars (``degrees`` already checked) as radians; ValueError for a
+    non-finite one."""
+    if not finite_scalars(values, "angles"):
+        bad = next(v for v in values if not math.isfinite(v))
+        raise ValueError(f"angle must be finite, got {bad}")
+    if degrees:
+        return [math.radians(v) for v in values]
+    return values
 
 
 def _angle_arrays(values: Sequence[Any]) -> Sequence[Array]:
@@ -266,7 +272,11 @@ def matrix_from_angles(entries: Callable[..., Sequence[Real]], *values: ArrayLik
     same order, same bits): a batch is then one compiled call, which also checks that the
     angles are finite (the error is then :func:`angles`' own).
     """
-    if loop is not None and not all(type(v) in SCALAR_TYPES for v in values):
+    if all(type(v) in SCALAR_TYPES for v in values):   # one rotation: math floats only
+        check_degrees(degrees)
+        return np.array(entries(SCALAR, *_scalar_angles(values, degrees), *given),
+                        dtype=float).reshape(3, 3)
+    if loop is not None:
         return _compiled_angles(loop, values, degrees)
     m, shape, vals = angles(*values, degrees=degrees)
     if shape is None:
