@@ -10,7 +10,7 @@ from typing import Any, Callable, Iterator, Optional, Sequence, cast
 import numpy as np
 
 from . import _compiled as compiled
-from ._backend import (SCALAR, VECTOR, InputTypeError, at_index, check_tol, chunks,
+from ._backend import (CHUNK, SCALAR, VECTOR, InputTypeError, at_index, check_tol, chunks,
                        precision_hint, real_array)
 from ._typing import Array, ArrayLike, Bool, Mask, Namespace, Real
 
@@ -71,7 +71,8 @@ def _orthonormality_batch(r: Array) -> tuple[Array, Array]:
 
 
 def apply_to_rotations(R: ArrayLike, kernel: Callable[[Sequence[Real], Namespace], Sequence[Real]],
-                       tol: float = DEFAULT_TOL) -> tuple[Any, Optional[tuple[int, ...]]]:
+                       tol: float = DEFAULT_TOL, loop: Optional[Callable[..., int]] = None,
+                       width: int = 0) -> tuple[Any, Optional[tuple[int, ...]]]:
     """Validate rotation matrices and evaluate ``kernel(entries, m)`` on them.
 
     The one path of every function that takes a rotation matrix.
@@ -86,6 +87,11 @@ def apply_to_rotations(R: ArrayLike, kernel: Callable[[Sequence[Real], Namespace
         of outputs.
     tol : float
         Largest accepted ``max |R^T R - I|``.
+    loop, width : callable, int
+        Where rotlib's C kernel was built: its loop ``loop(r, tol, out)`` of the check and
+        of the same ``kernel`` (same operations, same order, same bits) over the matrices
+        ``r`` (n, 9) into ``out`` (n, width); it returns -1, or the index of a matrix that
+        fails the check, whose error is then the one of the numpy path.
 
     Returns
     -------
@@ -118,6 +124,11 @@ def apply_to_rotations(R: ArrayLike, kernel: Callable[[Sequence[Real], Namespace
         raise NotARotationError(
             f"not a rotation matrix: expected shape (3, 3) or (..., 3, 3), got {R.shape}")
     S = R.shape[:-2]
+    if loop is not None and R.flags.c_contiguous:     # one compiled call, the GIL released once
+        rows = np.empty(S + (width,))
+        if loop(R.reshape(-1, 9), tol, rows.reshape(-1, width)) < 0:
+            return rows, S
+        del rows                                   # a bad matrix: the numpy path names it
     n = int(np.prod(S))
     out: Any = None                                # sized by the first chunk's values
     for part, r in _entry_chunks(R):
@@ -279,6 +290,8 @@ def nearest_rotation(M: ArrayLike) -> Array:
         return _nearest_one_by_svd(M)
     if not np.isfinite(M).all():
         raise ValueError("matrix contains non-finite values")
+    if compiled.nearest_rows is not None:
+        return _nearest_compiled(M)
     out = np.empty(M.shape)
     flat = out.reshape(-1, 9)
     with np.errstate(all="ignore"):                    # ill-conditioned samples: see below
@@ -290,6 +303,24 @@ def nearest_rotation(M: ArrayLike) -> Array:
             block[...] = R.T
             if hard.any():
                 block[hard] = _nearest_by_svd(r.T[hard].reshape(-1, 3, 3)).reshape(-1, 9)
+    return out
+
+
+def _nearest_compiled(M: Array) -> Array:
+    """The batch of :func:`nearest_rotation` by the compiled loop of
+    :func:`_nearest_by_quaternion` (the same operations, chunk by chunk as numpy's, so the
+    same bits), its hard samples by the SVD."""
+    out = np.empty(M.shape)
+    flat = out.reshape(-1, 9)
+    hard = np.empty(len(flat), dtype=np.uint8)
+    rows = M.reshape(-1, 9)                            # a copy only if M is not contiguous
+    assert compiled.nearest_rows is not None
+    compiled.nearest_rows(rows if rows.flags.c_contiguous else np.ascontiguousarray(rows),
+                          CHUNK, flat, hard)
+    if hard.any():
+        i = np.flatnonzero(hard)
+        with np.errstate(all="ignore"):
+            flat[i] = _nearest_by_svd(rows[i].reshape(-1, 3, 3)).reshape(-1, 9)
     return out
 
 

@@ -204,3 +204,104 @@ def test_a_bad_axis_in_a_batch_is_named_by_its_index():
     axes[0, 1, 0] = np.nan
     with pytest.raises(ValueError, match=r"non-finite values at index \(0, 1\) \(1 of 4 axes\)"):
         rl.axis_angle_to_matrix(axes, 0.3)
+
+
+@pytest.mark.parametrize("f", [rl.zyz_to_matrix, rl.rpy_to_matrix])
+@pytest.mark.parametrize("degrees", [False, True])
+def test_a_forward_batch_refuses_non_finite_angles_with_the_same_message(f, degrees):
+    """The compiled ZYZ/RPY loop checks the angles in its one pass; the error is the one of
+    rotlib._backend.angles (the first array with an offender, its first one, their count)."""
+    a = np.linspace(0.0, 1.0, 6)
+    b = a.copy()
+    b[3], b[5] = np.inf, np.nan
+    with pytest.raises(ValueError, match=r"^angles must be finite, got inf \(2 non-finite of 6\)$"):
+        f(a, b, a, degrees=degrees)
+    c = a.copy()
+    c[4] = -np.inf                                   # broadcast: copied a chunk at a time
+    with pytest.raises(ValueError, match=r"^angles must be finite, got -inf \(1 non-finite of 6\)$"):
+        f(c, b, 0.5, degrees=degrees)
+    with pytest.raises(ValueError, match=r"^angles must be finite, got nan \(2 non-finite of 12\)$"):
+        f(np.full((2, 6), 0.5), 0.1, np.where(a == 1.0, np.nan, a), degrees=degrees)
+    with pytest.raises(ValueError, match="do not broadcast"):
+        f(a, a[:5], a, degrees=degrees)
+    with pytest.raises(rl.InputTypeError, match="complex"):
+        f(a + 0j, a, a, degrees=degrees)
+
+
+@pytest.mark.parametrize("f", [rl.zyz_to_matrix, rl.rpy_to_matrix])
+def test_a_broadcast_forward_batch_gives_the_bits_of_full_arrays(f):
+    rng = np.random.default_rng(5)
+    a = rng.uniform(-4, 4, (3, 20000))               # more than one chunk
+    full = f(np.full(20000, 0.7), a[1], np.full(20000, -0.3))
+    np.testing.assert_array_equal(f(0.7, a[1], -0.3), full)
+    np.testing.assert_array_equal(f(0.7, a[1][::-1][::-1], np.array(-0.3)), full)
+    got = f(a[0, :, None], a[1, None, :5], a[2, :5])
+    assert got.shape == (20000, 5, 3, 3)
+    np.testing.assert_array_equal(got[123, 4], f(float(a[0, 123]), float(a[1, 4]), float(a[2, 4])))
+
+
+def _bad_batches():
+    R = rl.rotvec_to_matrix(np.random.default_rng(6).normal(size=(9000, 3)))
+    for index, value in (((3, 1, 1), np.nan), ((8500, 0, 2), -np.inf), ((2, 0, 0), 1e200),
+                         ((8999, 2, 2), 1.0 + 1e-6), ((0, 0, 1), 0.5)):
+        bad = R.copy()
+        bad[index] = value
+        yield bad
+        yield bad.reshape(3, 3000, 3, 3)
+    flipped = R.copy()
+    flipped[8192:8200] *= -1.0                       # reflections, in the second chunk
+    yield flipped
+
+
+@pytest.mark.parametrize("name, kernel", [("matrix_to_quaternion", "_shepperd"),
+                                          ("matrix_to_rotvec", "_rotvec")])
+def test_a_compiled_inverse_batch_refuses_bad_matrices_with_the_same_message(name, kernel):
+    """The compiled loop checks each matrix in its one pass; a batch it refuses gets the
+    numpy path's error (the offender, or the worst of its chunk, by index)."""
+    from rotlib import quaternion, so3
+    for bad in _bad_batches():
+        for tol in (1e-9, 1e-3):
+            with pytest.raises(rl.NotARotationError) as numpy_error:
+                so3.apply_to_rotations(bad, getattr(quaternion, kernel), tol)
+            with pytest.raises(rl.NotARotationError) as error:
+                getattr(rl, name)(bad, tol=tol)
+            assert str(error.value) == str(numpy_error.value)
+            assert "at index" in str(error.value)
+
+
+@pytest.mark.skipif(not _compiled.COMPILED, reason="rotlib/_kernel.c was not built here")
+def test_compiled_nearest_rotation_gives_the_bits_of_the_numpy_batch(monkeypatch):
+    """nearest_rotation's quaternion method in C: the same bits as numpy's, chunk by chunk
+    (its Newton loop runs until the whole chunk has converged), hard samples by the SVD."""
+    from rotlib import so3
+    from strategies import ref_quaternion, well_conditioned
+    rng = np.random.default_rng(7)
+    R = ref_quaternion(rng.normal(size=(9000, 4)))
+    mixed = rng.normal(size=(9000, 3, 3))
+    mixed[::7] = 0.0                                   # M = 0: a NaN step ends the loop
+    mixed[1::7] = R[1::7]
+    mixed[2::7] = np.diag([1.0, 1.0, 0.0])             # a double top eigenvalue: the SVD
+    mixed[3::7] *= 1e-300
+    sets = [R + rng.normal(scale=1e-3, size=R.shape), well_conditioned(rng, 9000, (1, 1, -1)),
+            mixed, mixed.reshape(3, 3000, 3, 3)[:, ::2], R[:10], np.zeros((0, 3, 3))]
+    got = [rl.nearest_rotation(M) for M in sets]
+    with pytest.raises(ValueError, match="buffer|9 n"):
+        _compiled.nearest_rows(np.zeros((3, 9)), 8192, np.empty((3, 9)), np.empty(2, np.uint8))
+    monkeypatch.setattr(so3.compiled, "nearest_rows", None)
+    for g, M in zip(got, sets):
+        assert g.tobytes() == rl.nearest_rotation(M).tobytes()
+
+
+def test_vector_batches_refuse_non_finite_entries_with_the_same_message():
+    """The compiled quaternion and rotation-vector loops check the entries in their one
+    pass; the error is the numpy path's (a non-finite entry anywhere before a zero one)."""
+    q = np.array([[1.0, 0, 0, 0], [0, 0, 0, 0], [np.nan, 0, 0, 0], [0.5, np.inf, 0, 0]])
+    with pytest.raises(ValueError, match=r"^quaternion contains non-finite values \(2 of 16 entries\)$"):
+        rl.quaternion_to_matrix(q)
+    with pytest.raises(ValueError, match=r"^quaternion must be non-zero at index \(1, 0\)"):
+        rl.quaternion_to_matrix(q[:2, None][[0, 1, 0]][:, :, ::1].reshape(3, 1, 4)[[0, 1]])
+    w = np.zeros((20000, 3))
+    w[15000, 2] = -np.inf
+    for batch in (w, w[:, ::-1], w.reshape(2, 10000, 3)):    # contiguous or copied by chunks
+        with pytest.raises(ValueError, match=r"^rotation vector contains non-finite values \(1 of 60000 entries\)$"):
+            rl.rotvec_to_matrix(batch)
