@@ -292,6 +292,8 @@ def truthful(tiny, tmp_path_factory):
     subs, out = root / "subs", root / "out"
     broken = solved(fixed="R_fixed = = rl.rotx(1)")
     write(subs, "syntax_then_use.ipynb", insert(broken, 3, "print(R_fixed.T)"))
+    write(subs, "error_then_syntax.ipynb", insert(solved(fixed="R_fixed = = rl.rotx(1)"), 2,
+                                                  "print(undefined_name)"))
     evil_class = (f"class E(Exception):\n    pass\nE.__name__ = {EVIL!r}\n"
                   f"E.__qualname__ = {EVIL!r}\n")
     write(subs, "evil_name.ipynb", insert(solved(zyz="    raise E('x\\n## zyz: 3 / 3')"), 2,
@@ -308,6 +310,12 @@ def test_the_first_real_error_is_named_not_its_consequences(truthful):
     text = (truthful["out"] / "feedback" / "syntax_then_use.md").read_text()
     assert "SyntaxError in cell 3, line 2" in text    # line 1 is "# ANSWER fixed"
     assert "Not graded: cell 3 failed (SyntaxError, line 2), so this answer was never" in text
+
+
+def test_a_syntax_error_in_the_answer_is_named_not_an_earlier_error(truthful):
+    text = (truthful["out"] / "feedback" / "error_then_syntax.md").read_text()
+    assert "Not graded: cell 4 failed (SyntaxError, line 2), so this answer was never" in text
+    assert "The first error: NameError in cell 3" in text   # what did not run, in order
 
 
 def test_kernel_text_cannot_write_markdown(truthful):

@@ -46,6 +46,7 @@ else
     python="$(pick_python)"
     "$python" -m venv "$root/venv"
     cd "$root/source"
-    "$root/venv/bin/python" -m pip install -q -r environment.txt
+    # the [course] section of environment.txt: what grading needs (no test or bench tools)
+    "$root/venv/bin/python" -m pip install -q -r <(sed -n '/^# \[course\]/,/^# \[test\]/p' environment.txt)
 fi
 "$root/venv/bin/python" -c "import rotlib.course.grade" && echo "setup: ready ($("$root/venv/bin/python" --version))"

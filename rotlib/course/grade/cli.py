@@ -105,6 +105,10 @@ def run(args):
             return gradescope.run(args, exercise)
         submissions = args.submissions or (klass.submissions(args.name) if klass else None)
         out = args.out or (klass.out(args.name) if klass else None)
+        if klass and not submissions:
+            raise UsageError(f"{klass.folder / classdir.CLASS_FILE} has no [sets.{args.name}] "
+                             "with its submissions: add one (as the file's example shows), or "
+                             f"start a class with `init FOLDER --set {args.name}`")
         if not submissions or not out:
             raise UsageError("give SUBMISSIONS and --out (or --class CLASSDIR, or "
                              "--gradescope)")

@@ -59,6 +59,7 @@ class Graded:
     origin: dict = field(default_factory=dict)      # code cell index -> submission cell number
     student_cells: list = field(default_factory=list)  # (submission cell number, source)
     notes: dict = field(default_factory=dict)       # part id -> remarks for the feedback
+    answers: dict = field(default_factory=dict)     # part id -> code cell index of its answer
 
     def translate(self, worker, timeout=TRANSLATION_TIMEOUT):
         """Translate the student's cells in `worker` (a child with a CPU-time and memory
@@ -250,8 +251,10 @@ def build(submission, parts, marker):
                 graded.probes[len(cells)] = part.id
                 cells.append(nbformat.v4.new_code_cell(probe_source(part, marker)))
 
-    for index, ((number, cell), (kind, _)) in enumerate(zip(code, roles)):
+    for index, ((number, cell), (kind, part_id)) in enumerate(zip(code, roles)):
         add_probes(index)
+        if kind == "answer":
+            graded.answers[part_id] = len(cells)
         if kind != "check":
             graded.origin[len(cells)] = number
             graded.student_cells.append((number, _source(cell)))

@@ -153,7 +153,8 @@ def _judge(exercise, student, graded, marker, records, reply, options):
                                       f"could be checked ({reason}).", None)
         else:
             emitted[part_id] = _emitted(record.get("stdout"), marker)
-            verdicts[part_id] = (_consequence(emitted[part_id], index, failed)
+            verdicts[part_id] = (_consequence(emitted[part_id], index, failed,
+                                              graded.answers.get(part_id))
                                  or _verdict(part, emitted[part_id], graded, index))
     result = _result(exercise, student, verdicts, "; ".join(problems[:2]) or "ok",
                      problems, notes)
@@ -203,13 +204,15 @@ def _syntax_line(source):
     return None
 
 
-def _consequence(emitted, probe_index, failed):
-    """The verdict on a part whose answer is undefined because an earlier cell failed:
-    that failure is named, not the NameError it caused (None if not so)."""
+def _consequence(emitted, probe_index, failed, answer_index=None):
+    """The verdict on a part whose answer is undefined because a cell failed: the part's
+    own answer cell if it failed (a syntax error there is no consequence of anything), else
+    the first earlier failure; not the NameError it caused (None if not so)."""
     earlier = [f for f in failed if f[0] < probe_index]
     if not earlier or "NameError" not in _raised(emitted):
         return None
-    _, where, what, line = earlier[0]
+    own = [f for f in earlier if f[0] == answer_index]
+    _, where, what, line = (own or earlier)[0]
     return (0.0, f"Not graded: {where} failed ({what}{_at(line)}), so this answer was never "
                  "defined; fix that cell first.", "not_evaluated")
 

@@ -32,15 +32,11 @@ def feedback_text(result):
         lines += ["## What did not run", ""]
         if result.get("first_error"):
             lines += [f"The first error: {escape(result['first_error'])}. Later errors may "
-                      "only be its consequences: fix this one first.", ""]
+                      "be its consequences: fix this one first.", ""]
         lines += [f"- {sentence(student_status(x))}" for x in result["problems"]]
         lines.append("")
-    mode = result.get("isolation")
-    if mode == "landlock":
-        lines += ["_(Graded with the Landlock sandbox only: bubblewrap's namespaces are not "
-                  "available on the grading machine.)_", ""]
-    elif mode == "none" or (mode is None and result.get("unsandboxed")):
-        lines += ["_(Graded without the Landlock sandbox: it is not available here.)_", ""]
+    if result.get("isolation") == "none":
+        lines += ["_(Graded without a sandbox, as a trusted notebook: `--unsafe`.)_", ""]
     return "\n".join(lines)
 
 
