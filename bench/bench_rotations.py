@@ -15,7 +15,7 @@ side by side:
 - matrix -> ZYZ on 2,000,000 matrices alone and beside a busy Python thread
   (``while True: pass``), rotlib and scipy;
 
-and prints the ratios rotlib / scipy next to the targets of issues 2 and 12. Run it as
+and prints the ratios rotlib / scipy next to the targets below (bench/README.md). Run it as
 
     python3 bench/bench_rotations.py            # N = 1,000,000, about a minute or two
     python3 bench/bench_rotations.py --n 100000 # quicker
