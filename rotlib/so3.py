@@ -160,15 +160,32 @@ def _raise_for_batch(r: Array, err: Array, det: Array, tol: float, start: int,
         i = int(np.argmin(finite))
         raise NotARotationError("not a rotation matrix: contains non-finite values"
                                 f"{at_index(S, start + i)}")
-    i = int(np.argmax(err)) if err.max() > tol else int(np.argmin(det))
+    overflowed = np.isnan(err) | np.isnan(det)   # finite entries whose products overflow
+    if overflowed.any():
+        i = int(np.argmax(overflowed))
+    else:
+        i = int(np.argmax(err)) if err.max() > tol else int(np.argmin(det))
     _raise_if_bad(float(err[i]), float(det[i]), tol, at_index(S, start + i), dtype)
+
+
+def _distinct(err: float, tol: float) -> tuple[str, str]:
+    """`err` and `tol` with two digits, or as many as it takes to tell them apart."""
+    for digits in (2, 4, 8, 12, 17):
+        shown, limit = f"{err:.{digits}g}", f"{tol:.{digits}g}"
+        if shown != limit:
+            break
+    return shown, limit
 
 
 def _raise_if_bad(err: float, det: float, tol: float, where: str,
                   dtype: Optional[np.dtype[Any]] = None) -> None:
     if not err <= tol:
+        if not math.isfinite(err):   # finite entries whose products overflow
+            raise NotARotationError(f"not a rotation matrix{where}: columns not orthonormal "
+                                    "(R^T R overflows: entries far from unit size)")
+        shown, limit = _distinct(err, tol)
         raise NotARotationError(f"not a rotation matrix{where}: columns not orthonormal "
-                                f"(max |R^T R - I| = {err:.2g}); tolerance is {tol:.2g}"
+                                f"(max |R^T R - I| = {shown}); tolerance is {limit}"
                                 + precision_hint(dtype, err))
     if not det > 0:
         raise NotARotationError(f"not a rotation matrix{where}: determinant is {det:.6g} "

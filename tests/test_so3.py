@@ -218,7 +218,7 @@ def test_huge_finite_entries_are_reported_as_not_orthonormal(M):
     import warnings
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        with pytest.raises(rl.NotARotationError, match=r"not orthonormal \(max \|R\^T R - I\| = inf\)"):
+        with pytest.raises(rl.NotARotationError, match=r"not orthonormal \(R\^T R overflows"):
             rl.matrix_to_zyz(M)
         assert not np.reshape(rl.is_rotation(M), -1)[-1]   # the huge one
 
@@ -273,3 +273,25 @@ def test_nearest_rotation_batch_mixes_easy_and_degenerate():
     np.testing.assert_allclose(Q[0], R0, atol=1e-15)
     assert rl.is_rotation(Q, tol=1e-14).all()
     assert frobenius(Q[3], svd_nearest(batch[3])) <= 1e-14
+
+
+def test_the_message_tells_the_excess_apart_from_the_tolerance():
+    # two digits would read "1e-09; tolerance is 1e-09"
+    with pytest.raises(rl.NotARotationError, match=r"= 1\.0000001e-09\); tolerance is 1e-09"):
+        rl.matrix_to_quaternion(np.diag([1 + 5.000001e-10, 1.0, 1.0]))
+
+
+@pytest.mark.parametrize("scale", [1e200, 1e300])
+@pytest.mark.parametrize("inverse", [rl.matrix_to_quaternion, rl.matrix_to_zyz, rl.matrix_to_rpy,
+                                     rl.matrix_to_axis_angle, rl.matrix_to_rotvec])
+def test_huge_finite_entries_are_refused_single_and_in_a_batch(inverse, scale):
+    """rotz(0.3) * 1e300: R^T R overflows to inf - inf = NaN. A batch used to let it through
+    (its check named the worst finite sample, and a NaN is none): a zero quaternion."""
+    import warnings
+    R = rl.rotz(0.3) * scale
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(rl.NotARotationError, match="overflows: entries far from unit size"):
+            inverse(R)
+        with pytest.raises(rl.NotARotationError, match=r"at index \(1,\).*overflows"):
+            inverse(np.stack([rl.rotx(0.1), R]))
