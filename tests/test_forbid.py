@@ -135,8 +135,9 @@ def test_a_module_alias_in_a_value_part_earns_nothing(graded_routes):
 
 def test_the_static_scan_misses_these_routes():
     """What makes the tests above worth having: in one process, with no function absent,
-    every one of these routes gets full points from the values."""
-    for route in ("attrgetter", "renamed_code", "library_internal"):
+    every one of these routes gets full points from the values. (``library_internal`` goes
+    through ``rotlib.plot.accuracy``, which the part now forbids: the scan sees that one.)"""
+    for route in ("attrgetter", "renamed_code"):
         code = {**ROUTES, **BYPASSES}[route]
         verdict, _ = both("zyz_euler", "my_zyz", {"my_zyz": code})
         assert verdict.score == 1.0, (route, verdict)
