@@ -268,6 +268,25 @@ max_nan(double a, double b)  /* numpy.maximum: NaN wins */
 
 /* err = max |R^T R - I| and det R of n matrices given as the rows r (9 n: r11 of every
  * matrix, then r12, ...), in the order of rotlib.so3._orthonormality. */
+/* _orthonormality (rotlib/so3.py) of one matrix whose row-major entries are e[0], e[stride],
+ * ..., e[8 * stride]: max |R^T R - I| (NaN propagated) and det R. */
+static inline void
+orthonormality_one(const double *e, Py_ssize_t stride, double *err, double *det)
+{
+    double r11 = e[0], r12 = e[stride], r13 = e[2 * stride];
+    double r21 = e[3 * stride], r22 = e[4 * stride], r23 = e[5 * stride];
+    double r31 = e[6 * stride], r32 = e[7 * stride], r33 = e[8 * stride];
+    double m = fabs(r11 * r11 + r21 * r21 + r31 * r31 - 1.0);
+    m = max_nan(m, fabs(r12 * r12 + r22 * r22 + r32 * r32 - 1.0));
+    m = max_nan(m, fabs(r13 * r13 + r23 * r23 + r33 * r33 - 1.0));
+    m = max_nan(m, fabs(r11 * r12 + r21 * r22 + r31 * r32));
+    m = max_nan(m, fabs(r11 * r13 + r21 * r23 + r31 * r33));
+    m = max_nan(m, fabs(r12 * r13 + r22 * r23 + r32 * r33));
+    *err = m;
+    *det = (r11 * (r22 * r33 - r23 * r32) - r12 * (r21 * r33 - r23 * r31)
+            + r13 * (r21 * r32 - r22 * r31));
+}
+
 static PyObject *
 orthonormality(PyObject *self, PyObject *args)
 {
@@ -286,20 +305,8 @@ orthonormality(PyObject *self, PyObject *args)
     const double *e = r.buf;
     double *out_err = err.buf, *out_det = det.buf;
     Py_BEGIN_ALLOW_THREADS
-    for (Py_ssize_t i = 0; i < n; i++) {
-        double r11 = e[i], r12 = e[n + i], r13 = e[2 * n + i];
-        double r21 = e[3 * n + i], r22 = e[4 * n + i], r23 = e[5 * n + i];
-        double r31 = e[6 * n + i], r32 = e[7 * n + i], r33 = e[8 * n + i];
-        double m = fabs(r11 * r11 + r21 * r21 + r31 * r31 - 1.0);
-        m = max_nan(m, fabs(r12 * r12 + r22 * r22 + r32 * r32 - 1.0));
-        m = max_nan(m, fabs(r13 * r13 + r23 * r23 + r33 * r33 - 1.0));
-        m = max_nan(m, fabs(r11 * r12 + r21 * r22 + r31 * r32));
-        m = max_nan(m, fabs(r11 * r13 + r21 * r23 + r31 * r33));
-        m = max_nan(m, fabs(r12 * r13 + r22 * r23 + r32 * r33));
-        out_err[i] = m;
-        out_det[i] = (r11 * (r22 * r33 - r23 * r32) - r12 * (r21 * r33 - r23 * r31)
-                      + r13 * (r21 * r32 - r22 * r31));
-    }
+    for (Py_ssize_t i = 0; i < n; i++)
+        orthonormality_one(e + i, n, out_err + i, out_det + i);
     Py_END_ALLOW_THREADS
     PyBuffer_Release(&r);
     PyBuffer_Release(&err);
@@ -311,18 +318,9 @@ orthonormality(PyObject *self, PyObject *args)
 static inline int
 is_rotation_one(const double *e, double tol)
 {
-    double r11 = e[0], r12 = e[1], r13 = e[2];
-    double r21 = e[3], r22 = e[4], r23 = e[5];
-    double r31 = e[6], r32 = e[7], r33 = e[8];
-    double m = fabs(r11 * r11 + r21 * r21 + r31 * r31 - 1.0);
-    m = max_nan(m, fabs(r12 * r12 + r22 * r22 + r32 * r32 - 1.0));
-    m = max_nan(m, fabs(r13 * r13 + r23 * r23 + r33 * r33 - 1.0));
-    m = max_nan(m, fabs(r11 * r12 + r21 * r22 + r31 * r32));
-    m = max_nan(m, fabs(r11 * r13 + r21 * r23 + r31 * r33));
-    m = max_nan(m, fabs(r12 * r13 + r22 * r23 + r32 * r33));
-    double det = (r11 * (r22 * r33 - r23 * r32) - r12 * (r21 * r33 - r23 * r31)
-                  + r13 * (r21 * r32 - r22 * r31));
-    return m <= tol && det > 0;
+    double err, det;
+    orthonormality_one(e, 1, &err, &det);
+    return err <= tol && det > 0;
 }
 
 static inline double
