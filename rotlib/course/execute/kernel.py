@@ -56,8 +56,9 @@ def keep_streams(app_class):
 def remove_absent(path=os.path.join(os.path.dirname(__file__), "absent.json")):
     """Replace the forbidden functions of packages the kernel needs (numpy's; listed by the
     grader's stripped copy, :data:`.strip.ABSENT`) in every module that holds them, before any
-    student code: calling one raises ``ForbiddenFunctionError``, as a stripped function does. A private route inside numpy
-    to the same computation is not closed; rotlib's own forbidden code is absent from disk."""
+    student code: calling one raises ``ForbiddenFunctionError``, as a stripped function does.
+    A private route inside numpy to the same computation is not closed; rotlib's own forbidden
+    code is absent from disk."""
     try:
         with open(path, encoding="utf-8") as f:
             names = json.load(f)
@@ -68,7 +69,7 @@ def remove_absent(path=os.path.join(os.path.dirname(__file__), "absent.json")):
         original = getattr(importlib.import_module(module_name), attribute, None)
         if original is None:
             continue
-        def forbidden(*args, _raise=strip.raise_source(name), **kwargs):
+        def forbidden(*args, _raise=compile(strip.raise_source(name), name, "exec"), **kwargs):
             exec(_raise, {})   # what a stripped rotlib function does: tell, then raise
 
         for module in list(sys.modules.values()):
